@@ -1,0 +1,28 @@
+# kinect3d_capture: frames, camera model, readers and writers, simulator, devices, segmentation.
+add_library(kinect3d_capture
+  src/camera_yaml.cpp
+  src/depth_conversion.cpp
+  src/image_io.cpp
+  src/point_cloud.cpp
+  src/rgbd_frame.cpp
+  src/trajectory.cpp
+  src/tum_dataset.cpp
+  src/views_folder.cpp
+)
+target_include_directories(kinect3d_capture PUBLIC include ${KINECT3D_STAGE_INCLUDES})
+target_link_libraries(kinect3d_capture PUBLIC ${OpenCV_LIBRARIES} ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES} yaml-cpp)
+install(TARGETS kinect3d_capture ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+        LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(kinect3d_capture_test
+    test/test_main.cpp
+    test/depth_conversion_test.cpp
+    test/camera_intrinsics_test.cpp
+    test/views_folder_test.cpp
+    test/tum_dataset_test.cpp
+  )
+  target_compile_definitions(kinect3d_capture_test PRIVATE KINECT3D_SHARED_DATA="${KINECT3D_SHARED_DATA}")
+  target_include_directories(kinect3d_capture_test PRIVATE ${PROJECT_SOURCE_DIR}/test/include)
+  target_link_libraries(kinect3d_capture_test kinect3d_capture)
+endif()

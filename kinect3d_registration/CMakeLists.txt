@@ -1,0 +1,1 @@
+# kinect3d_registration: ROS-free stage library (see DESIGN.md section 1). Sources arrive with the stage's issue.

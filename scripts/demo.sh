@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds, and runs the main job on a built-in default:
+# a 24-view simulated turntable scan of the built-in biscuit box, then the pipeline stages that
+# have landed. Output goes to ${1:-out/demo}.
+set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+"$KINECT3D_REPO/scripts/install-deps.sh"
+kinect3d_build
+source "$KINECT3D_WS/devel/setup.bash"
+out="${1:-$KINECT3D_REPO/out/demo}"
+kinect3d="$KINECT3D_WS/devel/lib/kinect3d/kinect3d"
+mkdir -p "$out"
+echo "== simulate: 24 views of the built-in box, Kinect v1 model"
+"$kinect3d" simulate --object box --views 24 --sensor kinect1 --seed 1 --out "$out/scan"
+echo "== info"
+"$kinect3d" info "$out/scan"

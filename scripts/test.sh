@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds, and runs every unit (gtest) and node-graph (rostest) test.
+# Exits non-zero on any build or test failure.
+set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+"$KINECT3D_REPO/scripts/install-deps.sh"
+kinect3d_build
+export ROS_HOME="${ROS_HOME:-$KINECT3D_WS/ros_home}"
+mkdir -p "$ROS_HOME"
+rm -rf "$KINECT3D_WS/build/test_results"
+# run_tests keeps going past failing tests; catkin_test_results below turns any failure into the exit code.
+(cd "$KINECT3D_WS" && source devel/setup.bash && catkin_make run_tests -j1 -DPYTHON_EXECUTABLE=/usr/bin/python3)
+catkin_test_results --verbose "$KINECT3D_WS/build/test_results"

@@ -1,0 +1,33 @@
+# The ROS layer: message conversions, nodes and the `kinect3d` CLI. The only place that speaks ROS.
+include_directories(${PROJECT_SOURCE_DIR}/src ${catkin_INCLUDE_DIRS})
+
+# Conversions, bag reading and other ROS helpers shared by nodes and the CLI.
+add_library(kinect3d_ros
+  ros/bag_frame_source.cpp
+  ros/conversions.cpp
+)
+add_dependencies(kinect3d_ros ${PROJECT_NAME}_generate_messages_cpp)
+target_link_libraries(kinect3d_ros kinect3d_capture ${catkin_LIBRARIES})
+
+# ---- the kinect3d CLI: one file per subcommand --------------------------------------------------
+add_executable(kinect3d_cli
+  cli/main.cpp
+  cli/info_command.cpp
+  # capture stage
+  # denoise stage
+  # registration stage
+  # modeling stage
+)
+set_target_properties(kinect3d_cli PROPERTIES OUTPUT_NAME kinect3d)
+target_link_libraries(kinect3d_cli kinect3d_ros kinect3d_capture ${Boost_PROGRAM_OPTIONS_LIBRARY} ${catkin_LIBRARIES})
+
+# ---- nodes: one per stage ---------------------------------------------------------------------
+# capture stage
+# denoise stage
+# registration stage
+# modeling stage
+
+install(TARGETS kinect3d_ros kinect3d_cli
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
