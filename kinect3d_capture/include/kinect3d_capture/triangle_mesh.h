@@ -12,9 +12,9 @@
 namespace kinect3d {
 
 struct TriangleMesh {
-  std::vector<Eigen::Vector3f> vertices;      ///< Metres, in the mesh's own frame.
-  std::vector<Eigen::Vector3i> triangles;     ///< Vertex indices, counter-clockwise seen from outside.
-  std::vector<Eigen::Vector3f> vertex_colors; ///< RGB in [0, 1], one per vertex, or empty.
+  std::vector<Eigen::Vector3f> vertices;       ///< Metres, in the mesh's own frame.
+  std::vector<Eigen::Vector3i> triangles;      ///< Vertex indices, counter-clockwise seen from outside.
+  std::vector<Eigen::Vector3f> vertex_colors;  ///< RGB in [0, 1], one per vertex, or empty.
   /// Texture image (CV_8UC3, RGB) addressed by `corner_uvs`; empty when the mesh is not textured.
   /// UVs are in texels of this image (not normalised) and wrap around (the image tiles).
   cv::Mat texture;
