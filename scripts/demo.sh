@@ -6,7 +6,11 @@ set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 "$KINECT3D_REPO/scripts/install-deps.sh"
 kinect3d_build
+set +u  # ROS setup files read unset variables
+set +u  # ROS setup files read unset variables
 source "$KINECT3D_WS/devel/setup.bash"
+set -u
+set -u
 out="${1:-$KINECT3D_REPO/out/demo}"
 kinect3d="$KINECT3D_WS/devel/lib/kinect3d/kinect3d"
 mkdir -p "$out"

@@ -9,5 +9,5 @@ export ROS_HOME="${ROS_HOME:-$KINECT3D_WS/ros_home}"
 mkdir -p "$ROS_HOME"
 rm -rf "$KINECT3D_WS/build/test_results"
 # run_tests keeps going past failing tests; catkin_test_results below turns any failure into the exit code.
-(cd "$KINECT3D_WS" && source devel/setup.bash && catkin_make run_tests -j1 -DPYTHON_EXECUTABLE=/usr/bin/python3)
+(cd "$KINECT3D_WS" && set +u && source devel/setup.bash && catkin_make run_tests -j1 -DPYTHON_EXECUTABLE=/usr/bin/python3)
 catkin_test_results --verbose "$KINECT3D_WS/build/test_results"
