@@ -1,0 +1,32 @@
+<?xml version="1.0"?>
+<!-- Replays a recorded scan (our driver topics or openni2_launch's) through the pipeline:
+     roslaunch kinect3d replay.launch bag:=/path/scan.bag
+     use_sim_time is set before any node starts and the bag plays with clock. -->
+<launch>
+  <arg name="bag" doc="rosbag with camera/rgb/image_raw, camera/depth_registered/image_raw and their camera_info"/>
+  <arg name="rate" default="1.0" doc="playback rate passed to rosbag play -r"/>
+  <arg name="start_delay" default="2.0" doc="seconds rosbag play waits so every node has subscribed"/>
+  <arg name="camera" default="camera" doc="namespace of the camera topics in the bag"/>
+  <arg name="mode" default="every_n" doc="view selection mode (manual, every_n, interval)"/>
+  <arg name="every_n" default="1" doc="with mode every_n: take every n-th frame of the bag"/>
+  <arg name="views" default="75" doc="view budget; the end of the bag also completes the scan"/>
+  <arg name="denoise_method" default="trilateral" doc="trilateral, jbf, guided, bicubic, median or none"/>
+  <arg name="superres_factor" default="1" doc="1 (off), 2 or 4"/>
+  <arg name="rviz" default="false" doc="start rviz with the kinect3d view of every stage"/>
+
+  <param name="use_sim_time" value="true"/>
+
+  <node pkg="rosbag" type="play" name="player" output="screen"
+        args="--clock -d $(arg start_delay) -r $(arg rate) $(arg bag)"/>
+
+  <include file="$(find kinect3d)/launch/includes/pipeline.launch.xml">
+    <arg name="camera" value="$(arg camera)"/>
+    <arg name="mode" value="$(arg mode)"/>
+    <arg name="every_n" value="$(arg every_n)"/>
+    <arg name="views" value="$(arg views)"/>
+    <arg name="denoise_method" value="$(arg denoise_method)"/>
+    <arg name="superres_factor" value="$(arg superres_factor)"/>
+  </include>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find kinect3d)/launch/config/kinect3d.rviz"/>
+</launch>
