@@ -26,8 +26,15 @@ add_message_files(DIRECTORY kinect3d_msgs/msg FILES
 add_service_files(DIRECTORY kinect3d_msgs/srv FILES CaptureView.srv BuildModel.srv)
 generate_messages(DEPENDENCIES std_msgs sensor_msgs geometry_msgs)
 
+# Export the stage headers of the stages that have them.
+set(KINECT3D_EXPORTED_INCLUDES)
+foreach(stage capture denoise registration modeling)
+  if(EXISTS "${PROJECT_SOURCE_DIR}/kinect3d_${stage}/include")
+    list(APPEND KINECT3D_EXPORTED_INCLUDES kinect3d_${stage}/include)
+  endif()
+endforeach()
 catkin_package(
-  INCLUDE_DIRS kinect3d_capture/include kinect3d_denoise/include kinect3d_registration/include kinect3d_modeling/include
+  INCLUDE_DIRS ${KINECT3D_EXPORTED_INCLUDES}
   LIBRARIES kinect3d_capture
   CATKIN_DEPENDS message_runtime roscpp sensor_msgs geometry_msgs std_msgs
 )
