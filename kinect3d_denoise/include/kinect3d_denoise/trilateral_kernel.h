@@ -1,0 +1,67 @@
+#pragma once
+// The edge- and colour-aware trilateral weights of Eq. 4.8, shared by the hole filler (Algorithm
+// 4.1) and the homogeneous-region denoiser:
+//   D(p) = 1/k_p sum_{q in N_n(p), q known} D(q) f_s(|q - p|) f_r(E, q, p) f_i(C, q, p)
+// with f_s a Gaussian (sigma_d), f_r the binary "no edge between q and p" kernel (Eq. 4.9),
+// f_i the binary colour kernel |C(q) - C(p)| < epsilon (Eq. 4.10), and the surrogate p' of
+// Eq. 4.11 standing in for p when p lies on an edge.
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace kinect3d {
+
+struct TrilateralKernelParams {
+  double spatial_sigma = 1.0;  ///< sigma_d of f_s (pixels), Eq. 4.8.
+  double color_epsilon = 0.1;  ///< epsilon of f_i, Euclidean RGB distance with channels in [0, 1] (Eq. 4.10).
+  /// Rings of the window farther than sqrt(d0^2 + truncation) from p, d0 the nearest contributing
+  /// pixel, are skipped: their Gaussian weight is below exp(-truncation / 2) of the nearest one's
+  /// (41.4 -> 1e-9), so the sum is unchanged to float precision while large windows cost little.
+  double truncation = 41.4;
+};
+
+/// Which of the three kernels a weighted mean uses; the hole filler falls back in this order
+/// when no pixel of the window passes all of them.
+enum class TrilateralTerms { kAll = 0, kNoColor = 1, kSpatialOnly = 2 };
+
+class TrilateralKernel {
+ public:
+  /// max_radius: the largest half window (n = 2 r + 1) evaluate() will be called with.
+  TrilateralKernel(const TrilateralKernelParams& params, int max_radius);
+
+  /// rgb: CV_8UC3 or empty (then f_i is 1); edges: CV_8UC1 non-zero = clean depth edge, or empty.
+  /// Both are referenced, not copied, and must outlive the evaluate() calls.
+  void setImages(const cv::Mat& rgb, const cv::Mat& edges);
+
+  struct Sums {
+    double weight[3] = {0, 0, 0};  ///< k_p per TrilateralTerms
+    double value[3] = {0, 0, 0};   ///< sum of weight * D(q) per TrilateralTerms
+    int known = 0;                 ///< known pixels in the window (counted over the visited rings)
+  };
+
+  /// The three weighted sums of Eq. 4.8 at pixel (u, v) over the (2 radius + 1)^2 window of
+  /// `depth` (CV_32FC1; NaN = unknown, never used as q).
+  void evaluate(const cv::Mat& depth, int u, int v, int radius, Sums* sums) const;
+
+  /// Eq. 4.11: the non-edge 8-neighbour of (u, v) with the closest colour, or (u, v) itself when
+  /// it is not an edge pixel or has no such neighbour.
+  cv::Point surrogate(int u, int v) const;
+
+  bool isEdge(int u, int v) const { return !edges_.empty() && edges_.ptr<uint8_t>(v)[u] != 0; }
+
+ private:
+  struct Offset {
+    int du, dv;
+    int ring;       ///< Chebyshev distance from the path's origin
+    int parent;     ///< index of the previous pixel of the path towards the origin (-1 for ring 1)
+    bool diagonal;  ///< step parent -> this is diagonal (both side pixels must be checked)
+  };
+  TrilateralKernelParams params_;
+  int max_radius_;
+  int color_threshold_sq_;       ///< epsilon^2 in 8-bit units squared summed over channels
+  std::vector<Offset> offsets_;  ///< ring order, up to max_radius + 1 (the surrogate shifts the origin)
+  std::vector<double> spatial_;  ///< f_s by (du, dv) relative to p, (2 max_radius + 1)^2
+  cv::Mat rgb_, edges_;
+};
+
+}  // namespace kinect3d

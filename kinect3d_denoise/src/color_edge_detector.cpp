@@ -1,0 +1,83 @@
+#include "kinect3d_denoise/color_edge_detector.h"
+
+#include <algorithm>
+#include <array>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+#include "kinect3d_capture/error.h"
+
+namespace kinect3d {
+
+namespace {
+
+/// Sum over channels of the per-channel variance, from running sums.
+struct ColorMoments {
+  double n = 0;
+  std::array<double, 3> sum{0, 0, 0};
+  std::array<double, 3> sum_sq{0, 0, 0};
+  void add(const cv::Vec3f& c) {
+    n += 1;
+    for (int k = 0; k < 3; ++k) {
+      sum[k] += c[k];
+      sum_sq[k] += double(c[k]) * c[k];
+    }
+  }
+  double variance() const {
+    if (n < 2) return 0.0;
+    double var = 0;
+    for (int k = 0; k < 3; ++k) var += std::max(0.0, sum_sq[k] / n - (sum[k] / n) * (sum[k] / n));
+    return var;
+  }
+};
+
+}  // namespace
+
+void ColorEdgeDetector::compute(const cv::Mat& rgb, const cv::Mat& holes, cv::Mat& edges) const {
+  if (rgb.empty() || rgb.type() != CV_8UC3) throw InputError("colour edges: colour image must be CV_8UC3");
+  if (!holes.empty() && (holes.type() != CV_8UC1 || holes.size() != rgb.size()))
+    throw InputError("colour edges: hole mask must be CV_8UC1 of the colour image's size");
+  cv::Mat color;
+  rgb.convertTo(color, CV_32FC3, 1.0 / 255.0);
+
+  cv::Mat gain;
+  if (params_.adaptive_in_holes && !holes.empty() && cv::countNonZero(holes) > 0) {
+    // 4.2.1: "a threshold value proportional to the variance of the pixel color values inside
+    // the hole region". Each connected hole region (dilated so its rim counts) gets its own
+    // threshold scale; it is applied as a gain on the gradient so one Canny pass does all regions.
+    cv::Mat regions = holes;
+    if (params_.hole_region_dilation > 1)
+      cv::dilate(holes, regions,
+                 cv::getStructuringElement(cv::MORPH_RECT,
+                                           cv::Size(params_.hole_region_dilation, params_.hole_region_dilation)));
+    cv::Mat labels;
+    const int count = cv::connectedComponents(regions, labels, 8, CV_32S);
+    std::vector<ColorMoments> moments(count);
+    ColorMoments image_moments;
+    for (int v = 0; v < color.rows; ++v) {
+      const cv::Vec3f* c = color.ptr<cv::Vec3f>(v);
+      const int* l = labels.ptr<int>(v);
+      for (int u = 0; u < color.cols; ++u) {
+        image_moments.add(c[u]);
+        if (l[u] > 0) moments[l[u]].add(c[u]);
+      }
+    }
+    const double image_var = image_moments.variance();
+    std::vector<float> region_gain(count, 1.f);
+    for (int r = 1; r < count; ++r) {
+      double scale = image_var > 0 ? params_.variance_scale * moments[r].variance() / image_var : 1.0;
+      scale = std::clamp(scale, params_.min_threshold_scale, 1.0);
+      region_gain[r] = static_cast<float>(1.0 / scale);
+    }
+    gain.create(color.size(), CV_32FC1);
+    for (int v = 0; v < color.rows; ++v) {
+      const int* l = labels.ptr<int>(v);
+      float* g = gain.ptr<float>(v);
+      for (int u = 0; u < color.cols; ++u) g[u] = region_gain[l[u]];
+    }
+  }
+  normalizedCanny(color, params_.canny, edges, gain);
+}
+
+}  // namespace kinect3d

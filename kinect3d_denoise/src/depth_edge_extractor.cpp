@@ -1,0 +1,196 @@
+#include "kinect3d_denoise/depth_edge_extractor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+#include "kinect3d_capture/error.h"
+
+namespace kinect3d {
+
+namespace {
+
+inline bool isHole(float z) { return !(z > 0.f) || !std::isfinite(z); }
+
+/// Integral images of the moments the least-squares plane of Eq. 4.3 needs over the non-hole pixels
+/// of any window: count, x, y, z, xx, xy, yy, xz, yz (CV_64F, (rows+1) x (cols+1)).
+struct PlaneMoments {
+  cv::Mat n, x, y, z, xx, xy, yy, xz, yz;
+
+  explicit PlaneMoments(const cv::Mat& depth, const cv::Mat& holes) {
+    cv::Mat valid, zv, xs(depth.size(), CV_64F), ys(depth.size(), CV_64F);
+    cv::Mat not_hole = holes == 0;
+    not_hole.convertTo(valid, CV_64F, 1.0 / 255.0);
+    depth.convertTo(zv, CV_64F);
+    zv.setTo(0.0, holes);
+    for (int v = 0; v < depth.rows; ++v) {
+      double* px = xs.ptr<double>(v);
+      double* py = ys.ptr<double>(v);
+      for (int u = 0; u < depth.cols; ++u) {
+        px[u] = u;
+        py[u] = v;
+      }
+    }
+    xs = xs.mul(valid);
+    ys = ys.mul(valid);
+    cv::integral(valid, n, CV_64F);
+    cv::integral(xs, x, CV_64F);
+    cv::integral(ys, y, CV_64F);
+    cv::integral(zv, z, CV_64F);
+    cv::integral(xs.mul(xs), xx, CV_64F);  // valid^2 = valid
+    cv::integral(xs.mul(ys), xy, CV_64F);
+    cv::integral(ys.mul(ys), yy, CV_64F);
+    cv::integral(xs.mul(zv), xz, CV_64F);
+    cv::integral(ys.mul(zv), yz, CV_64F);
+  }
+
+  static double box(const cv::Mat& s, const cv::Rect& r) {
+    return s.at<double>(r.y + r.height, r.x + r.width) - s.at<double>(r.y, r.x + r.width) -
+           s.at<double>(r.y + r.height, r.x) + s.at<double>(r.y, r.x);
+  }
+};
+
+/// Window of side h centred at (u, v), clipped to the image.
+cv::Rect window(int u, int v, int h, const cv::Size& size) {
+  const int r = h / 2;
+  return cv::Rect(u - r, v - r, h, h) & cv::Rect(0, 0, size.width, size.height);
+}
+
+}  // namespace
+
+void DepthEdgeExtractor::compute(const cv::Mat& rgb, const cv::Mat& depth_m, cv::Mat& edges) const {
+  DepthEdgeResult result;
+  compute(rgb, depth_m, result);
+  edges = result.edges;
+}
+
+void DepthEdgeExtractor::compute(const cv::Mat& rgb, const cv::Mat& depth_m, DepthEdgeResult& result) const {
+  if (depth_m.empty() || depth_m.type() != CV_32FC1) throw InputError("depth edges: depth must be CV_32FC1 metres");
+  if (!rgb.empty() && (rgb.type() != CV_8UC3 || rgb.size() != depth_m.size()))
+    throw InputError("depth edges: colour image must be CV_8UC3 of the depth image's size");
+  const DepthEdgeParams& p = params_;
+  if (p.hole_window < 1 || p.hole_window % 2 == 0 || p.plane_window < 3 || p.plane_window % 2 == 0)
+    throw InputError("depth edges: hole_window and plane_window must be odd");
+
+  cv::Mat holes(depth_m.size(), CV_8UC1);
+  for (int v = 0; v < depth_m.rows; ++v) {
+    const float* z = depth_m.ptr<float>(v);
+    uint8_t* h = holes.ptr<uint8_t>(v);
+    for (int u = 0; u < depth_m.cols; ++u) h[u] = isHole(z[u]) ? 255 : 0;
+  }
+
+  NoisyDepthEdgeDetector(p.noisy_depth).compute(depth_m, result.noisy_depth_edges);
+  if (!rgb.empty())
+    ColorEdgeDetector(p.color).compute(rgb, holes, result.color_edges);
+  else
+    result.color_edges = cv::Mat::zeros(depth_m.size(), CV_8UC1);
+
+  // Eq. 4.1: E1(p) = E_in(p) and sum_q G_q * I_q < th, G an m x m Gaussian (sigma_m) summing to 1.
+  // Outside the image counts as non-hole (MATLAB's zero padding).
+  cv::Mat hole_weight;
+  holes.convertTo(hole_weight, CV_32F, 1.0 / 255.0);
+  cv::GaussianBlur(hole_weight, hole_weight, cv::Size(p.hole_window, p.hole_window), p.hole_sigma, p.hole_sigma,
+                   cv::BORDER_CONSTANT);
+  const cv::Mat& e_in = result.noisy_depth_edges;
+  result.boundary_edges = cv::Mat::zeros(depth_m.size(), CV_8UC1);
+  std::vector<cv::Point> false_edges;
+  for (int v = 0; v < depth_m.rows; ++v) {
+    const uint8_t* e = e_in.ptr<uint8_t>(v);
+    const float* w = hole_weight.ptr<float>(v);
+    uint8_t* e1 = result.boundary_edges.ptr<uint8_t>(v);
+    for (int u = 0; u < depth_m.cols; ++u) {
+      if (!e[u]) continue;
+      if (w[u] < p.hole_weight_threshold)
+        e1[u] = 255;
+      else
+        false_edges.emplace_back(u, v);
+    }
+  }
+
+  // Eqs. 4.2-4.5 on each remaining (false) edge pixel: fit z = a x + b y + c to the non-hole pixels
+  // of the smallest h x h window (h = 21, 23, ...) that is >= 80% non-hole, and flag the pixel when
+  // the variance of the perpendicular distances exceeds t. The fit comes from integral images of
+  // the moments (O(1) per window); the variance of |distance| needs one pass over the window.
+  const PlaneMoments m(depth_m, holes);
+  cv::Mat flagged = cv::Mat::zeros(depth_m.size(), CV_8UC1);
+  std::vector<cv::Point> flagged_points;
+  for (const cv::Point& e : false_edges) {
+    cv::Rect win;
+    double n = 0;
+    for (int h = p.plane_window; h <= std::max(p.plane_window, p.plane_max_window); h += 2) {
+      win = window(e.x, e.y, h, depth_m.size());
+      n = PlaneMoments::box(m.n, win);
+      if (n >= p.plane_min_valid_fraction * win.area()) break;
+    }
+    if (n < 3) continue;
+    // Normal equations in coordinates centred on the edge pixel (better conditioned).
+    const double sx = PlaneMoments::box(m.x, win) - n * e.x, sy = PlaneMoments::box(m.y, win) - n * e.y;
+    const double sz = PlaneMoments::box(m.z, win);
+    const double bx = PlaneMoments::box(m.x, win), by = PlaneMoments::box(m.y, win);
+    const double sxx = PlaneMoments::box(m.xx, win) - 2 * e.x * bx + n * e.x * e.x;
+    const double syy = PlaneMoments::box(m.yy, win) - 2 * e.y * by + n * e.y * e.y;
+    const double sxy = PlaneMoments::box(m.xy, win) - e.x * by - e.y * bx + n * e.x * e.y;
+    const double sxz = PlaneMoments::box(m.xz, win) - e.x * sz;
+    const double syz = PlaneMoments::box(m.yz, win) - e.y * sz;
+    cv::Matx33d a(sxx, sxy, sx, sxy, syy, sy, sx, sy, n);
+    cv::Vec3d rhs(sxz, syz, sz), coeffs;
+    if (!cv::solve(a, rhs, coeffs, cv::DECOMP_CHOLESKY) && !cv::solve(a, rhs, coeffs, cv::DECOMP_SVD)) continue;
+    // Distances in quantisation steps (see DepthUnits): z is divided by the step at the edge's depth.
+    double step = 1.0;
+    if (p.depth_units == DepthUnits::kKinectMetres) {
+      const double z_mean = sz / n;
+      step = std::max(1e-6, p.quantisation_step_per_m2 * z_mean * z_mean);
+    }
+    const double ca = coeffs[0] / step, cb = coeffs[1] / step, cc = coeffs[2] / step;
+    const double norm = std::sqrt(ca * ca + cb * cb + 1.0);  // Eq. 4.4
+    double sum = 0, sum_sq = 0;
+    for (int v = win.y; v < win.y + win.height; ++v) {
+      const float* z = depth_m.ptr<float>(v);
+      const uint8_t* hole = holes.ptr<uint8_t>(v);
+      const double dy = v - e.y;
+      for (int u = win.x; u < win.x + win.width; ++u) {
+        if (hole[u]) continue;
+        const double gamma = std::abs(z[u] / step - ca * (u - e.x) - cb * dy - cc) / norm;
+        sum += gamma;
+        sum_sq += gamma * gamma;
+      }
+    }
+    const double variance = sum_sq / n - (sum / n) * (sum / n);
+    if (variance > p.plane_variance_threshold) {  // Eq. 4.5
+      flagged.at<uint8_t>(e) = 255;
+      flagged_points.push_back(e);
+    }
+  }
+
+  // J: the hole regions (8-connected) that a flagged false edge borders, plus the flagged pixels:
+  // "a binary mask for the depth hole regions which contain ... true object boundaries".
+  cv::Mat labels;
+  const int count = cv::connectedComponents(holes, labels, 8, CV_32S);
+  std::vector<uint8_t> region_flagged(count, 0);
+  for (const cv::Point& e : flagged_points) {
+    for (int dv = -1; dv <= 1; ++dv)
+      for (int du = -1; du <= 1; ++du) {
+        const int u = e.x + du, v = e.y + dv;
+        if (u < 0 || v < 0 || u >= labels.cols || v >= labels.rows) continue;
+        const int l = labels.at<int>(v, u);
+        if (l > 0) region_flagged[l] = 1;
+      }
+  }
+  result.boundary_holes = flagged.clone();
+  for (int v = 0; v < labels.rows; ++v) {
+    const int* l = labels.ptr<int>(v);
+    uint8_t* j = result.boundary_holes.ptr<uint8_t>(v);
+    for (int u = 0; u < labels.cols; ++u)
+      if (region_flagged[l[u]]) j[u] = 255;
+  }
+  // J' = J dilated by a 3x3 square (colour edges may lie just outside the hole), E2 = J' . C (Eq. 4.6).
+  cv::dilate(result.boundary_holes, result.boundary_holes_dilated,
+             cv::getStructuringElement(cv::MORPH_RECT, cv::Size(p.region_dilation, p.region_dilation)));
+  cv::bitwise_and(result.boundary_holes_dilated, result.color_edges, result.hole_color_edges);
+  // Eq. 4.7: E = E1 + E2 (binary union).
+  cv::bitwise_or(result.boundary_edges, result.hole_color_edges, result.edges);
+}
+
+}  // namespace kinect3d

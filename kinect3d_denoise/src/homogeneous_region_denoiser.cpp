@@ -1,0 +1,42 @@
+#include "kinect3d_denoise/homogeneous_region_denoiser.h"
+
+#include <cmath>
+#include <limits>
+
+#include "kinect3d_capture/error.h"
+
+namespace kinect3d {
+
+void HomogeneousRegionDenoiser::compute(const cv::Mat& rgb, const cv::Mat& depth_m, const cv::Mat& edges,
+                                        cv::Mat& denoised) const {
+  if (depth_m.empty() || depth_m.type() != CV_32FC1) throw InputError("denoising: depth must be CV_32FC1");
+  if (!rgb.empty() && (rgb.type() != CV_8UC3 || rgb.size() != depth_m.size()))
+    throw InputError("denoising: colour image must be CV_8UC3 of the depth image's size");
+  if (!edges.empty() && (edges.type() != CV_8UC1 || edges.size() != depth_m.size()))
+    throw InputError("denoising: edge image must be CV_8UC1 of the depth image's size");
+  if (params_.window < 1 || params_.window % 2 == 0) throw InputError("denoising: window must be odd");
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  cv::Mat source(depth_m.size(), CV_32FC1);
+  for (int v = 0; v < depth_m.rows; ++v) {
+    const float* in = depth_m.ptr<float>(v);
+    float* out = source.ptr<float>(v);
+    for (int u = 0; u < depth_m.cols; ++u) out[u] = (std::isfinite(in[u]) && in[u] > 0.f) ? in[u] : nan;
+  }
+  denoised = source.clone();
+  const int r = params_.window / 2;
+  if (r == 0) return;
+  TrilateralKernel kernel(params_.kernel, r);
+  kernel.setImages(rgb, edges);
+  TrilateralKernel::Sums sums;
+  for (int v = 0; v < source.rows; ++v) {
+    const float* in = source.ptr<float>(v);
+    float* out = denoised.ptr<float>(v);
+    for (int u = 0; u < source.cols; ++u) {
+      if (std::isnan(in[u])) continue;
+      kernel.evaluate(source, u, v, r, &sums);  // Eq. 4.8 with p itself known (weight 1)
+      out[u] = static_cast<float>(sums.value[0] / sums.weight[0]);
+    }
+  }
+}
+
+}  // namespace kinect3d
