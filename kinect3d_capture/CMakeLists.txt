@@ -26,3 +26,26 @@ if(CATKIN_ENABLE_TESTING)
   target_include_directories(kinect3d_capture_test PRIVATE ${PROJECT_SOURCE_DIR}/test/include)
   target_link_libraries(kinect3d_capture_test kinect3d_capture)
 endif()
+
+# ---- devices and green-screen segmentation ------------------------------------------------------
+# OpenNI2 is linked; libfreenect is loaded at run time (dlopen) so the same binary also runs against
+# Debian's fakenect, which lacks some exports: only its headers are needed here.
+pkg_check_modules(OPENNI2 REQUIRED IMPORTED_TARGET libopenni2)
+pkg_check_modules(LIBFREENECT REQUIRED libfreenect)
+target_sources(kinect3d_capture PRIVATE
+  src/rgbd_device.cpp
+  src/openni2_device.cpp
+  src/freenect_device.cpp
+  src/folder_playback_device.cpp
+  src/green_screen_segmenter.cpp
+)
+target_include_directories(kinect3d_capture PRIVATE ${LIBFREENECT_INCLUDE_DIRS})
+target_link_libraries(kinect3d_capture PUBLIC PkgConfig::OPENNI2 opencv_rgbd ${CMAKE_DL_LIBS})
+if(TARGET kinect3d_capture_test)
+  target_sources(kinect3d_capture_test PRIVATE
+    test/openni2_device_test.cpp
+    test/freenect_device_test.cpp
+    test/folder_playback_device_test.cpp
+    test/green_screen_segmenter_test.cpp
+  )
+endif()
