@@ -8,6 +8,12 @@ add_library(kinect3d_capture
   src/trajectory.cpp
   src/tum_dataset.cpp
   src/views_folder.cpp
+  # turntable simulator
+  src/triangle_mesh.cpp
+  src/builtin_objects.cpp
+  src/zbuffer_renderer.cpp
+  src/depth_sensor_model.cpp
+  src/turntable_simulator.cpp
 )
 target_include_directories(kinect3d_capture PUBLIC include ${KINECT3D_STAGE_INCLUDES})
 target_link_libraries(kinect3d_capture PUBLIC ${OpenCV_LIBRARIES} ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES} yaml-cpp)
@@ -48,4 +54,12 @@ if(TARGET kinect3d_capture_test)
     test/folder_playback_device_test.cpp
     test/green_screen_segmenter_test.cpp
   )
+endif()
+
+# ---- turntable simulator tests (own binary: they render, keep them apart from the fast unit tests) ----
+if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(kinect3d_turntable_simulator_test test/test_main.cpp test/turntable_simulator_test.cpp)
+  target_compile_definitions(kinect3d_turntable_simulator_test PRIVATE KINECT3D_SHARED_DATA="${KINECT3D_SHARED_DATA}")
+  target_include_directories(kinect3d_turntable_simulator_test PRIVATE ${PROJECT_SOURCE_DIR}/test/include)
+  target_link_libraries(kinect3d_turntable_simulator_test kinect3d_capture ${PCL_KDTREE_LIBRARIES})
 endif()

@@ -36,7 +36,8 @@ cv::Mat makeProceduralPrint(int size, uint64_t seed);
 
 /// Paints the procedural print on a mesh that has no colours (used for loaded meshes without vertex
 /// colours): each triangle is projected along the axis closest to its normal ("box mapping") onto a
-/// tiling print at `texel_size` metres per texel. Leaves meshes with vertex colours unchanged.
-void applyProceduralTexture(TriangleMesh* mesh, uint64_t seed, double texel_size = 0.0004);
+/// tiling print at `texel_size` metres per texel. Leaves meshes with vertex colours, a texture or
+/// `plain` set unchanged.
+void applyProceduralTexture(TriangleMesh* mesh, uint64_t seed, double texel_size = 0.0008);
 
 }  // namespace kinect3d

@@ -21,6 +21,8 @@ struct TriangleMesh {
   std::vector<std::array<Eigen::Vector2f, 3>> corner_uvs;  ///< One UV triple per triangle, or empty.
   /// Colour used where a triangle has neither texture nor vertex colours, RGB in [0, 1].
   Eigen::Vector3f uniform_color{0.8f, 0.8f, 0.8f};
+  /// A deliberately plain object: keep the uniform colour, never paint the procedural texture on it.
+  bool plain = false;
 
   bool hasVertexColors() const { return !vertex_colors.empty() && vertex_colors.size() == vertices.size(); }
   bool hasTexture() const { return !texture.empty() && corner_uvs.size() == triangles.size(); }
