@@ -14,6 +14,8 @@ add_executable(kinect3d_cli
   cli/main.cpp
   cli/info_command.cpp
   # capture stage
+  cli/record_command.cpp
+  cli/segment_command.cpp
   # denoise stage
   # registration stage
   # modeling stage
@@ -23,6 +25,12 @@ target_link_libraries(kinect3d_cli kinect3d_ros kinect3d_capture ${Boost_PROGRAM
 
 # ---- nodes: one per stage ---------------------------------------------------------------------
 # capture stage
+foreach(node driver view_selector segmentation)
+  add_executable(${node} nodes/${node}_node.cpp)
+  add_dependencies(${node} ${PROJECT_NAME}_generate_messages_cpp)
+  target_link_libraries(${node} kinect3d_ros kinect3d_capture ${catkin_LIBRARIES})
+  install(TARGETS ${node} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endforeach()
 # denoise stage
 # registration stage
 # modeling stage

@@ -214,7 +214,7 @@ FreenectDevice::FreenectDevice(int index, const DeviceOptions& options, const Ki
   calibration_.overrideIntrinsics(options.rgb_camera_info, options.depth_camera_info);
   if (library_.empty()) {
     const char* env = std::getenv("KINECT3D_LIBFREENECT");
-    library_ = env && *env ? env : "libfreenect.so.0";
+    library_ = env && *env ? env : "libfreenect.so.0.5";
   }
 }
 

@@ -8,8 +8,10 @@
 #include <pcl/point_types.h>
 #include <opencv2/imgproc.hpp>
 
+#include "kinect3d_capture/builtin_objects.h"
 #include "kinect3d_capture/error.h"
 #include "kinect3d_capture/image_io.h"
+#include "kinect3d_capture/turntable_simulator.h"
 #include "kinect3d_test/shared_data.h"
 
 namespace fs = std::filesystem;
@@ -131,6 +133,27 @@ TEST(GreenScreenSegmenter, AutomaticModeFindsABlueScreen) {
   EXPECT_GT(maskIoU(mask, s.truth), 0.98);
   // With the default green hue the blue screen is not a background.
   EXPECT_EQ(GreenScreenSegmenter().computeMask(s.rgb, mask).status, SegmentationStatus::kNoBackground);
+}
+
+// The simulated capture set-up (object on a green turntable in front of a green screen, Kinect v1
+// colour and depth noise): the mask matches the object's ground truth, turntable and screen excluded.
+TEST(GreenScreenSegmenter, MatchesTheSimulatorsGroundTruthMasks) {
+  for (const std::string object : {"box", "mug", "cylinder"}) {
+    TurntableSimulatorParams params;
+    params.views = 4;
+    const TurntableSimulator simulator(makeBuiltinObject(object), params);
+    for (size_t i = 0; i < simulator.size(); ++i) {
+      const SimulatedView view = simulator.renderView(i);
+      for (bool auto_hue : {false, true}) {
+        GreenScreenSegmenter::Parameters p;
+        p.auto_hue = auto_hue;
+        RGBDFrame out;
+        const SegmentationResult r = GreenScreenSegmenter(p).compute(view.frame, out);
+        ASSERT_TRUE(r.ok()) << object << " view " << i << ": " << r.message;
+        EXPECT_GE(maskIoU(out.mask, view.gt_mask), 0.95) << object << " view " << i << " auto=" << auto_hue;
+      }
+    }
+  }
 }
 
 TEST(GreenScreenSegmenter, EmptyScreenHasNoObject) {

@@ -55,7 +55,7 @@ cv::Mat registerDepthToColor(const cv::Mat& depth_m, const KinectV1Calibration& 
 /// it ends after the dump's last image (fakenect does not loop) and grab() reports kEndOfStream.
 class FreenectDevice : public RGBDDevice {
  public:
-  /// library: the libfreenect to load; "" = $KINECT3D_LIBFREENECT, else "libfreenect.so.0" (found
+  /// library: the libfreenect to load; "" = $KINECT3D_LIBFREENECT, else "libfreenect.so.0.5" (found
   /// through LD_LIBRARY_PATH, so LD_LIBRARY_PATH=/usr/lib/x86_64-linux-gnu/fakenect selects fakenect).
   FreenectDevice(int index = 0, const DeviceOptions& options = {},
                  const KinectV1Calibration& calibration = KinectV1Calibration::defaults(),
