@@ -5,6 +5,7 @@ include_directories(${PROJECT_SOURCE_DIR}/src ${catkin_INCLUDE_DIRS})
 add_library(kinect3d_ros
   ros/bag_frame_source.cpp
   ros/conversions.cpp
+  ros/bag_writer.cpp  # capture stage: simulated scans as driver-topic bags
 )
 add_dependencies(kinect3d_ros ${PROJECT_NAME}_generate_messages_cpp)
 target_link_libraries(kinect3d_ros kinect3d_capture ${catkin_LIBRARIES})
@@ -16,6 +17,7 @@ add_executable(kinect3d_cli
   # capture stage
   cli/record_command.cpp
   cli/segment_command.cpp
+  cli/simulate_command.cpp
   # denoise stage
   # registration stage
   # modeling stage

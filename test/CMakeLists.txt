@@ -11,3 +11,11 @@ add_dependencies(kinect3d_ros_test kinect3d_cli)
 target_link_libraries(kinect3d_ros_test kinect3d_ros ${catkin_LIBRARIES})
 
 # Node-graph tests (rostest): each .test starts the nodes it checks and a checker.
+
+# capture stage: the bag of `kinect3d simulate --bag` plays with rosbag play (driver topics, types, /tf_static).
+catkin_add_executable_with_gtest(simulated_bag_checker simulated_bag_checker.cpp EXCLUDE_FROM_ALL)
+target_include_directories(simulated_bag_checker PRIVATE ${catkin_INCLUDE_DIRS})
+target_compile_definitions(simulated_bag_checker PRIVATE KINECT3D_CLI="$<TARGET_FILE:kinect3d_cli>")
+add_dependencies(simulated_bag_checker kinect3d_cli)
+target_link_libraries(simulated_bag_checker ${catkin_LIBRARIES})
+add_rostest(simulated_bag.test DEPENDENCIES simulated_bag_checker)

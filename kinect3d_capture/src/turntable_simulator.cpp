@@ -113,7 +113,7 @@ TurntableSimulator::TurntableSimulator(const TriangleMesh& object, const Turntab
   object_.bounds(&lo, &hi);
   const Eigen::Vector3f shift(-(lo.x() + hi.x()) / 2, -(lo.y() + hi.y()) / 2, -lo.z());
   for (auto& v : object_.vertices) v += shift;
-  applyProceduralTexture(&object_, params_.seed);
+  applyProceduralTexture(&object_, 1);  // the seed varies the noise, not the object's look
 
   float footprint = 0.0f;
   for (const auto& v : object_.vertices) footprint = std::max(footprint, v.head<2>().norm());
