@@ -17,6 +17,10 @@ add_library(kinect3d_denoise
   src/trilateral_hole_filler.cpp
   src/trilateral_kernel.cpp
 )
+# The hole filler counts known pixels with popcount; every x86-64 CPU since 2008 has the instruction.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  set_source_files_properties(src/trilateral_hole_filler.cpp PROPERTIES COMPILE_OPTIONS "-mpopcnt")
+endif()
 target_include_directories(kinect3d_denoise PUBLIC include ${KINECT3D_STAGE_INCLUDES})
 target_link_libraries(kinect3d_denoise PUBLIC kinect3d_capture ${OpenCV_LIBRARIES})
 install(TARGETS kinect3d_denoise ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

@@ -14,44 +14,6 @@ namespace {
 
 inline bool isHole(float z) { return !(z > 0.f) || !std::isfinite(z); }
 
-/// Integral images of the moments the least-squares plane of Eq. 4.3 needs over the non-hole pixels
-/// of any window: count, x, y, z, xx, xy, yy, xz, yz (CV_64F, (rows+1) x (cols+1)).
-struct PlaneMoments {
-  cv::Mat n, x, y, z, xx, xy, yy, xz, yz;
-
-  explicit PlaneMoments(const cv::Mat& depth, const cv::Mat& holes) {
-    cv::Mat valid, zv, xs(depth.size(), CV_64F), ys(depth.size(), CV_64F);
-    cv::Mat not_hole = holes == 0;
-    not_hole.convertTo(valid, CV_64F, 1.0 / 255.0);
-    depth.convertTo(zv, CV_64F);
-    zv.setTo(0.0, holes);
-    for (int v = 0; v < depth.rows; ++v) {
-      double* px = xs.ptr<double>(v);
-      double* py = ys.ptr<double>(v);
-      for (int u = 0; u < depth.cols; ++u) {
-        px[u] = u;
-        py[u] = v;
-      }
-    }
-    xs = xs.mul(valid);
-    ys = ys.mul(valid);
-    cv::integral(valid, n, CV_64F);
-    cv::integral(xs, x, CV_64F);
-    cv::integral(ys, y, CV_64F);
-    cv::integral(zv, z, CV_64F);
-    cv::integral(xs.mul(xs), xx, CV_64F);  // valid^2 = valid
-    cv::integral(xs.mul(ys), xy, CV_64F);
-    cv::integral(ys.mul(ys), yy, CV_64F);
-    cv::integral(xs.mul(zv), xz, CV_64F);
-    cv::integral(ys.mul(zv), yz, CV_64F);
-  }
-
-  static double box(const cv::Mat& s, const cv::Rect& r) {
-    return s.at<double>(r.y + r.height, r.x + r.width) - s.at<double>(r.y, r.x + r.width) -
-           s.at<double>(r.y + r.height, r.x) + s.at<double>(r.y, r.x);
-  }
-};
-
 /// Window of side h centred at (u, v), clipped to the image.
 cv::Rect window(int u, int v, int h, const cv::Size& size) {
   const int r = h / 2;
@@ -113,7 +75,15 @@ void DepthEdgeExtractor::compute(const cv::Mat& rgb, const cv::Mat& depth_m, Dep
   // of the smallest h x h window (h = 21, 23, ...) that is >= 80% non-hole, and flag the pixel when
   // the variance of the perpendicular distances exceeds t. The fit comes from integral images of
   // the moments (O(1) per window); the variance of |distance| needs one pass over the window.
-  const PlaneMoments m(depth_m, holes);
+  // The window grows until it is 80% non-hole (integral image of the non-hole mask, O(1) per size);
+  // then one pass over it accumulates the normal equations and a second the distances.
+  cv::Mat non_hole_integral;
+  cv::integral(holes == 0, non_hole_integral, CV_32S);
+  auto box = [&](const cv::Rect& r) {
+    const cv::Mat& s = non_hole_integral;
+    return s.at<int>(r.y + r.height, r.x + r.width) - s.at<int>(r.y, r.x + r.width) - s.at<int>(r.y + r.height, r.x) +
+           s.at<int>(r.y, r.x);
+  };
   cv::Mat flagged = cv::Mat::zeros(depth_m.size(), CV_8UC1);
   std::vector<cv::Point> flagged_points;
   for (const cv::Point& e : false_edges) {
@@ -121,23 +91,33 @@ void DepthEdgeExtractor::compute(const cv::Mat& rgb, const cv::Mat& depth_m, Dep
     double n = 0;
     for (int h = p.plane_window; h <= std::max(p.plane_window, p.plane_max_window); h += 2) {
       win = window(e.x, e.y, h, depth_m.size());
-      n = PlaneMoments::box(m.n, win);
+      n = box(win) / 255.0;
       if (n >= p.plane_min_valid_fraction * win.area()) break;
     }
     if (n < 3) continue;
-    // Normal equations in coordinates centred on the edge pixel (better conditioned).
-    const double sx = PlaneMoments::box(m.x, win) - n * e.x, sy = PlaneMoments::box(m.y, win) - n * e.y;
-    const double sz = PlaneMoments::box(m.z, win);
-    const double bx = PlaneMoments::box(m.x, win), by = PlaneMoments::box(m.y, win);
-    const double sxx = PlaneMoments::box(m.xx, win) - 2 * e.x * bx + n * e.x * e.x;
-    const double syy = PlaneMoments::box(m.yy, win) - 2 * e.y * by + n * e.y * e.y;
-    const double sxy = PlaneMoments::box(m.xy, win) - e.x * by - e.y * bx + n * e.x * e.y;
-    const double sxz = PlaneMoments::box(m.xz, win) - e.x * sz;
-    const double syz = PlaneMoments::box(m.yz, win) - e.y * sz;
+    // Eq. 4.3 by its normal equations, in coordinates centred on the edge pixel.
+    double sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, syy = 0, sxz = 0, syz = 0;
+    for (int v = win.y; v < win.y + win.height; ++v) {
+      const float* z = depth_m.ptr<float>(v);
+      const uint8_t* hole = holes.ptr<uint8_t>(v);
+      const double y = v - e.y;
+      for (int u = win.x; u < win.x + win.width; ++u) {
+        if (hole[u]) continue;
+        const double x = u - e.x, zz = z[u];
+        sx += x;
+        sy += y;
+        sz += zz;
+        sxx += x * x;
+        sxy += x * y;
+        syy += y * y;
+        sxz += x * zz;
+        syz += y * zz;
+      }
+    }
     cv::Matx33d a(sxx, sxy, sx, sxy, syy, sy, sx, sy, n);
     cv::Vec3d rhs(sxz, syz, sz), coeffs;
     if (!cv::solve(a, rhs, coeffs, cv::DECOMP_CHOLESKY) && !cv::solve(a, rhs, coeffs, cv::DECOMP_SVD)) continue;
-    // Distances in quantisation steps (see DepthUnits): z is divided by the step at the edge's depth.
+    // Distances in quantisation steps (see DepthUnits): z is divided by the step at the window's depth.
     double step = 1.0;
     if (p.depth_units == DepthUnits::kKinectMetres) {
       const double z_mean = sz / n;

@@ -27,14 +27,12 @@ void HomogeneousRegionDenoiser::compute(const cv::Mat& rgb, const cv::Mat& depth
   if (r == 0) return;
   TrilateralKernel kernel(params_.kernel, r);
   kernel.setImages(rgb, edges);
-  TrilateralKernel::Sums sums;
   for (int v = 0; v < source.rows; ++v) {
     const float* in = source.ptr<float>(v);
     float* out = denoised.ptr<float>(v);
     for (int u = 0; u < source.cols; ++u) {
       if (std::isnan(in[u])) continue;
-      kernel.evaluate(source, u, v, r, &sums);  // Eq. 4.8 with p itself known (weight 1)
-      out[u] = static_cast<float>(sums.value[0] / sums.weight[0]);
+      kernel.weightedMean(source, u, v, r, TrilateralTerms::kAll, &out[u]);  // Eq. 4.8, p itself has weight 1
     }
   }
 }

@@ -53,6 +53,37 @@ class BucketQueue {
   int top_ = -1;
 };
 
+/// The known (valid or filled) mask as one bit per pixel, so the known count of a window row is a
+/// popcount: counting an n x n window costs n word operations (n <= 64), which makes recounting on
+/// every pop of Algorithm 4.1 cheap, and marking a filled pixel is one bit.
+class KnownBits {
+ public:
+  KnownBits(int cols, int rows) : cols_(cols), words_((cols + 63) / 64), bits_(size_t(words_) * rows, 0) {}
+  void set(int u, int v) { bits_[size_t(v) * words_ + (u >> 6)] |= uint64_t(1) << (u & 63); }
+  bool test(int u, int v) const { return (bits_[size_t(v) * words_ + (u >> 6)] >> (u & 63)) & 1; }
+  /// Known pixels in columns [x0, x1] of rows [y0, y1] (inclusive, inside the image).
+  int count(int x0, int x1, int y0, int y1) const {
+    int n = 0;
+    const int w0 = x0 >> 6, w1 = x1 >> 6;
+    const uint64_t first = ~uint64_t(0) << (x0 & 63);
+    const uint64_t last = (x1 & 63) == 63 ? ~uint64_t(0) : ((uint64_t(1) << ((x1 & 63) + 1)) - 1);
+    for (int y = y0; y <= y1; ++y) {
+      const uint64_t* row = &bits_[size_t(y) * words_];
+      if (w0 == w1) {
+        n += __builtin_popcountll(row[w0] & first & last);
+      } else {
+        n += __builtin_popcountll(row[w0] & first) + __builtin_popcountll(row[w1] & last);
+        for (int w = w0 + 1; w < w1; ++w) n += __builtin_popcountll(row[w]);
+      }
+    }
+    return n;
+  }
+
+ private:
+  int cols_, words_;
+  std::vector<uint64_t> bits_;
+};
+
 }  // namespace
 
 void TrilateralHoleFiller::compute(const cv::Mat& rgb, const cv::Mat& depth_m, const cv::Mat& edges, cv::Mat& filled,
@@ -83,86 +114,65 @@ void TrilateralHoleFiller::compute(const cv::Mat& rgb, const cv::Mat& depth_m, c
   TrilateralKernel kernel(p.kernel, r_max);
   kernel.setImages(rgb, edges);
 
-  // Per-pixel bookkeeping of Algorithm 4.1. count = known pixels in the pixel's current window: kept
-  // exact incrementally for every hole pixel within r0 of a newly filled pixel, which is exact for
-  // pixels still at n = 7 and a lower bound for grown ones (recounted when popped).
+  // Per-pixel bookkeeping of Algorithm 4.1: the pixel's current window half-size and a stamp that
+  // invalidates its older queue entries when it is re-keyed.
   enum : uint8_t { kKnown = 0, kHole = 1, kDeferred = 2, kIgnored = 3 };
   const int total = cols * rows;
   std::vector<uint8_t> state(total, kKnown);
   std::vector<uint8_t> radius(total, static_cast<uint8_t>(r0));
-  std::vector<int> count(total, 0);
   std::vector<uint32_t> stamp(total, 0);
-  std::vector<uint8_t> known(total, 0);
+  KnownBits known(cols, rows);
   for (int v = 0; v < rows; ++v) {
     const float* d = filled.ptr<float>(v);
     const uint8_t* region = fill_region.empty() ? nullptr : fill_region.ptr<uint8_t>(v);
     for (int u = 0; u < cols; ++u) {
-      const int i = v * cols + u;
-      known[i] = !std::isnan(d[u]);
-      if (!known[i]) state[i] = (region && !region[u]) ? kIgnored : kHole;
+      if (!std::isnan(d[u]))
+        known.set(u, v);
+      else
+        state[v * cols + u] = (region && !region[u]) ? kIgnored : kHole;
     }
   }
-  cv::Mat known_mat(rows, cols, CV_8UC1, known.data()), integral;
-  cv::integral(known_mat, integral, CV_32S);
-  auto window_area = [&](int u, int v, int r) {
-    return (std::min(cols - 1, u + r) - std::max(0, u - r) + 1) * (std::min(rows - 1, v + r) - std::max(0, v - r) + 1);
-  };
-  auto count_window = [&](int u, int v, int r) {
-    int n = 0;
-    for (int y = std::max(0, v - r); y <= std::min(rows - 1, v + r); ++y) {
-      const uint8_t* k = &known[y * cols];
-      for (int x = std::max(0, u - r); x <= std::min(cols - 1, u + r); ++x) n += k[x];
-    }
-    return n;
-  };
-  auto fraction = [&](int i) {
-    const int u = i % cols, v = i / cols;
-    return double(count[i]) / window_area(u, v, radius[i]);
+  // Fraction of known pixels in the (clipped) window of half-size r at (u, v).
+  auto known_fraction = [&](int u, int v, int r) {
+    const int x0 = std::max(0, u - r), x1 = std::min(cols - 1, u + r);
+    const int y0 = std::max(0, v - r), y1 = std::min(rows - 1, v + r);
+    return double(known.count(x0, x1, y0, y1)) / ((x1 - x0 + 1) * (y1 - y0 + 1));
   };
 
-  // Initialization: every hole pixel into Q, decreasing order of the known fraction of its 7x7 window.
+  // Initialization: every hole pixel into Q, decreasing order of the known fraction of its window.
   BucketQueue queue;
-  for (int i = 0; i < total; ++i) {
-    if (state[i] != kHole) continue;
-    const int u = i % cols, v = i / cols;
-    const int x0 = std::max(0, u - r0), x1 = std::min(cols, u + r0 + 1);
-    const int y0 = std::max(0, v - r0), y1 = std::min(rows, v + r0 + 1);
-    count[i] =
-        integral.at<int>(y1, x1) - integral.at<int>(y0, x1) - integral.at<int>(y1, x0) + integral.at<int>(y0, x0);
-    queue.push(fraction(i), i, stamp[i]);
-  }
+  for (int i = 0; i < total; ++i)
+    if (state[i] == kHole) queue.push(known_fraction(i % cols, i / cols, r0), i, stamp[i]);
 
+  // A filled pixel raises the fraction of the pixels around it. Its 8 neighbours (the new rim of the
+  // hole, the pixels that can be filled next) are re-keyed at once; farther pixels whose window also
+  // gained keep an older, lower key and are recounted when popped. This keeps the perimeter-inward
+  // order of Algorithm 4.1 at 8 queue operations per fill instead of n^2.
   auto on_filled = [&](int i) {
     const int u = i % cols, v = i / cols;
-    known[i] = 1;
+    known.set(u, v);
     state[i] = kKnown;
-    for (int y = std::max(0, v - r0); y <= std::min(rows - 1, v + r0); ++y) {
-      for (int x = std::max(0, u - r0); x <= std::min(cols - 1, u + r0); ++x) {
+    for (int y = std::max(0, v - 1); y <= std::min(rows - 1, v + 1); ++y) {
+      for (int x = std::max(0, u - 1); x <= std::min(cols - 1, u + 1); ++x) {
         const int j = y * cols + x;
-        if (state[j] == kHole) {
-          ++count[j];
-          queue.push(fraction(j), j, ++stamp[j]);
-        } else if (state[j] == kDeferred && std::abs(x - u) <= 1 && std::abs(y - v) <= 1) {
-          state[j] = kHole;  // a same-side neighbour may now exist
-          count[j] = count_window(x, y, radius[j]);
-          queue.push(fraction(j), j, ++stamp[j]);
-        }
+        if (state[j] == kDeferred) state[j] = kHole;  // a same-side neighbour may now exist
+        if (state[j] == kHole) queue.push(known_fraction(x, y, radius[j]), j, ++stamp[j]);
       }
     }
   };
 
   // Phase 0 is Algorithm 4.1. A pixel whose window holds no known pixel on its side of the edges
   // waits (deferred) for a neighbour to be filled; phase 1 fills the pixels no neighbour ever
-  // reached (a region closed by edges with no depth inside) from whatever is nearest, f_s only.
-  TrilateralKernel::Sums sums;
+  // reached (a region closed by edges with no depth inside) from the nearest pixels of similar
+  // colour whichever side they are on (f_s f_i), or failing that the nearest (f_s); the rest of
+  // such a region then fills from these with the full kernel.
   for (int phase = 0; phase < 2; ++phase) {
     if (phase == 1) {
       bool any = false;
       for (int i = 0; i < total; ++i)
         if (state[i] == kDeferred) {
           state[i] = kHole;
-          count[i] = count_window(i % cols, i / cols, radius[i]);
-          queue.push(fraction(i), i, ++stamp[i]);
+          queue.push(known_fraction(i % cols, i / cols, radius[i]), i, ++stamp[i]);
           any = true;
         }
       if (!any) break;
@@ -172,36 +182,32 @@ void TrilateralHoleFiller::compute(const cv::Mat& rgb, const cv::Mat& depth_m, c
     while (queue.pop(&i, &s)) {
       if (state[i] != kHole || s != stamp[i]) continue;
       const int u = i % cols, v = i / cols;
-      int r = radius[i];
-      if (r > r0) count[i] = count_window(u, v, r);  // grown: the incremental count is a lower bound
-      if (double(count[i]) < p.min_known_fraction * window_area(u, v, r) && r < r_max) {
+      const int r = radius[i];
+      if (known_fraction(u, v, r) < p.min_known_fraction && r < r_max) {
         // Algorithm 4.1: num < 80% -> n <- n + 2, push p back into Q.
-        const int r_new = std::min(r_max, r + r_step);
-        count[i] = count_window(u, v, r_new);
-        radius[i] = static_cast<uint8_t>(r_new);
-        queue.push(fraction(i), i, ++stamp[i]);
-        continue;
-      }
-      kernel.evaluate(filled, u, v, r, &sums);  // Eq. 4.8
-      int terms = -1;
-      if (sums.weight[0] > 0.0)
-        terms = 0;
-      else if (sums.weight[1] > 0.0)
-        terms = 1;  // no known pixel of similar colour: keep the edge kernel, drop f_i
-      else if (r < r_max) {
-        // Only pixels across an edge are known here: grow the window as Algorithm 4.1 would.
         radius[i] = static_cast<uint8_t>(std::min(r_max, r + r_step));
-        count[i] = count_window(u, v, radius[i]);
-        queue.push(fraction(i), i, ++stamp[i]);
-        continue;
-      } else if (phase == 1 && sums.weight[2] > 0.0) {
-        terms = 2;
-      }
-      if (terms < 0) {
-        state[i] = kDeferred;
+        queue.push(known_fraction(u, v, radius[i]), i, ++stamp[i]);
         continue;
       }
-      filled.ptr<float>(v)[u] = static_cast<float>(sums.value[terms] / sums.weight[terms]);
+      // Eq. 4.8. When no known pixel of the window is on p's side of the edges and of similar colour
+      // (k_p = 0), the window grows as Algorithm 4.1 grows it for too few known pixels; at the
+      // largest window the colour kernel is dropped (same side, any colour), and a pixel with
+      // nothing on its side waits for a neighbour (deferred).
+      float value = 0.f;
+      if (!kernel.weightedMean(filled, u, v, r, TrilateralTerms::kAll, &value)) {
+        if (r < r_max) {
+          radius[i] = static_cast<uint8_t>(std::min(r_max, r + r_step));
+          queue.push(known_fraction(u, v, radius[i]), i, ++stamp[i]);
+          continue;
+        }
+        if (!kernel.weightedMean(filled, u, v, r, TrilateralTerms::kNoColor, &value) &&
+            (phase == 0 || (!kernel.weightedMean(filled, u, v, r, TrilateralTerms::kColorOnly, &value) &&
+                            !kernel.weightedMean(filled, u, v, r, TrilateralTerms::kSpatialOnly, &value)))) {
+          state[i] = kDeferred;
+          continue;
+        }
+      }
+      filled.ptr<float>(v)[u] = value;
       on_filled(i);
     }
   }

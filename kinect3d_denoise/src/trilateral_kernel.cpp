@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <opencv2/imgproc.hpp>
+
 namespace kinect3d {
 
 // Eq. 4.9, which path: "the shortest path connecting q and p" is not unique on a pixel grid. We use
@@ -55,6 +57,7 @@ void TrilateralKernel::setImages(const cv::Mat& rgb, const cv::Mat& edges) {
   CV_Assert(edges.empty() || edges.type() == CV_8UC1);
   rgb_ = rgb;
   edges_ = edges;
+  if (!edges_.empty()) cv::integral(edges_ != 0, edge_integral_, CV_32S);
 }
 
 cv::Point TrilateralKernel::surrogate(int u, int v) const {
@@ -80,79 +83,115 @@ cv::Point TrilateralKernel::surrogate(int u, int v) const {
   return best;
 }
 
-void TrilateralKernel::evaluate(const cv::Mat& depth, int u, int v, int radius, Sums* sums) const {
-  *sums = Sums();
+bool TrilateralKernel::weightedMean(const cv::Mat& depth, int u, int v, int radius, TrilateralTerms terms,
+                                    float* mean) const {
   radius = std::min(radius, max_radius_);
+  const bool edges = (terms == TrilateralTerms::kAll || terms == TrilateralTerms::kNoColor) && !edges_.empty();
+  const bool color = (terms == TrilateralTerms::kAll || terms == TrilateralTerms::kColorOnly) && !rgb_.empty();
+  const int reach = radius + 1;  // + 1: a surrogate origin is one pixel off p
+  const bool inside = u - reach >= 0 && v - reach >= 0 && u + reach < depth.cols && v + reach < depth.rows;
+  bool any_edge = false;
+  if (edges) {
+    // Edge pixels within the paths' reach (rows/cols clipped); none -> f_r = 1 everywhere.
+    const int x0 = std::max(0, u - reach), y0 = std::max(0, v - reach);
+    const int x1 = std::min(depth.cols, u + reach + 1), y1 = std::min(depth.rows, v + reach + 1);
+    any_edge = edge_integral_.at<int>(y1, x1) - edge_integral_.at<int>(y0, x1) - edge_integral_.at<int>(y1, x0) +
+                   edge_integral_.at<int>(y0, x0) >
+               0;
+  }
+  if (any_edge) {
+    if (color)
+      return inside ? sweep<true, true, false>(depth, u, v, radius, mean)
+                    : sweep<true, true, true>(depth, u, v, radius, mean);
+    return inside ? sweep<true, false, false>(depth, u, v, radius, mean)
+                  : sweep<true, false, true>(depth, u, v, radius, mean);
+  }
+  if (color)
+    return inside ? sweep<false, true, false>(depth, u, v, radius, mean)
+                  : sweep<false, true, true>(depth, u, v, radius, mean);
+  return inside ? sweep<false, false, false>(depth, u, v, radius, mean)
+                : sweep<false, false, true>(depth, u, v, radius, mean);
+}
+
+template <bool kEdges, bool kColor, bool kBounds>
+bool TrilateralKernel::sweep(const cv::Mat& depth, int u, int v, int radius, float* mean) const {
   const int cols = depth.cols, rows = depth.rows;
-  const bool has_color = !rgb_.empty();
-  const bool has_edges = !edges_.empty();
-  const cv::Vec3b color_p = has_color ? rgb_.ptr<cv::Vec3b>(v)[u] : cv::Vec3b();
-  const cv::Point origin = has_edges ? surrogate(u, v) : cv::Point(u, v);
+  const size_t depth_step = depth.step1();
+  const float* depth_data = depth.ptr<float>();
+  const uint8_t* edge_data = kEdges ? edges_.ptr<uint8_t>() : nullptr;
+  const size_t edge_step = kEdges ? edges_.step1() : 0;
+  const uint8_t* rgb_data = kColor ? rgb_.ptr<uint8_t>() : nullptr;
+  const size_t rgb_step = kColor ? rgb_.step1() : 0;
+  const uint8_t* color_p = kColor ? rgb_data + v * rgb_step + 3 * u : nullptr;
+  cv::Point origin(u, v);
+  if (kEdges && edge_data[v * edge_step + u]) origin = surrogate(u, v);  // Eq. 4.11
   // With a surrogate the paths start one pixel off, so one more ring covers p's whole window.
-  const int reach = radius + ((origin.x != u || origin.y != v) ? 1 : 0);
+  const int shift = (origin.x != u || origin.y != v) ? 1 : 0;
+  const int reach = radius + shift;
   const int ws = 2 * max_radius_ + 1;
+  const double* spatial_centre = spatial_.data() + max_radius_ * ws + max_radius_;
+  if (kEdges && blocked_.size() < offsets_.size()) blocked_.resize(offsets_.size());
+  uint8_t* blocked = kEdges ? blocked_.data() : nullptr;
+  auto edge_at = [&](int x, int y) { return edge_data[y * edge_step + x] != 0; };
 
-  // blocked[i] for offsets_[i]; thread_local scratch avoids an allocation per pixel.
-  thread_local std::vector<uint8_t> blocked;
-  if (blocked.size() < offsets_.size()) blocked.resize(offsets_.size());
-
-  double nearest_sq = -1.0;  // squared distance to p of the nearest pixel passing all three kernels
-  const double truncation = params_.truncation;
-  for (size_t i = 0; i < offsets_.size(); ++i) {
+  double weight = 0.0, value = 0.0;
+  // p itself, when known (denoising): distance 0, same side, same colour.
+  const float zp = depth_data[v * depth_step + u];
+  if (!std::isnan(zp)) {
+    weight = 1.0;
+    value = zp;
+  }
+  double cutoff_sq = std::isnan(zp) ? std::numeric_limits<double>::infinity() : params_.truncation;
+  int last_ring = 0;
+  const size_t count = offsets_.size();
+  for (size_t i = 0; i < count; ++i) {
     const Offset& o = offsets_[i];
-    if (o.ring > reach) break;
-    if (nearest_sq >= 0.0) {
-      const double min_dist = o.ring - (reach - radius);  // lower bound of |q - p| in this ring
-      if (min_dist > 0 && min_dist * min_dist > nearest_sq + truncation) break;
+    if (o.ring != last_ring) {
+      if (o.ring > reach) break;
+      last_ring = o.ring;
+      const double min_dist = o.ring - shift;  // lower bound of |q - p| in this ring
+      if (min_dist > 0 && min_dist * min_dist > cutoff_sq) break;
     }
     const int x = origin.x + o.du, y = origin.y + o.dv;
-    if (x < 0 || y < 0 || x >= cols || y >= rows) {
-      blocked[i] = 1;
+    if (kBounds && (x < 0 || y < 0 || x >= cols || y >= rows)) {
+      if (kEdges) blocked[i] = 1;
       continue;
     }
     bool b = false;
-    if (has_edges) {
+    if (kEdges) {
       int px = origin.x, py = origin.y;  // the parent pixel (the origin for ring 1, never counted)
       if (o.parent >= 0) {
         const Offset& po = offsets_[o.parent];
         px = origin.x + po.du;
         py = origin.y + po.dv;
-        b = blocked[o.parent] || isEdge(px, py);
+        b = blocked[o.parent] || edge_at(px, py);
       }
-      if (!b && o.diagonal) b = isEdge(x, py) && isEdge(px, y);
+      if (!b && o.diagonal) b = edge_at(x, py) && edge_at(px, y);
+      blocked[i] = b;
     }
-    blocked[i] = b;
     const int du = x - u, dv = y - v;
-    if (std::abs(du) > radius || std::abs(dv) > radius || (du == 0 && dv == 0)) continue;
-    const float z = depth.ptr<float>(y)[x];
+    // q on an edge: Eq. 4.9 excludes q from the path, which lets an edge pixel's depth (the
+    // foreground's, where a colour edge lies on the object's rim) reach the hole pixel just across
+    // it; that pixel is then on the "same side" as the whole hole and carries the wrong depth into
+    // it. Edge pixels are ambiguous (that is why p gets a surrogate), so they support no one.
+    if (kEdges && !b && edge_at(x, y)) continue;
+    if (b || du > radius || du < -radius || dv > radius || dv < -radius || (du == 0 && dv == 0)) continue;  // f_r
+    const float z = depth_data[y * depth_step + x];
     if (std::isnan(z)) continue;
-    ++sums->known;
-    const double w = spatial_[(dv + max_radius_) * ws + du + max_radius_];  // f_s
-    sums->weight[2] += w;
-    sums->value[2] += w * z;
-    if (b) continue;  // f_r = 0
-    sums->weight[1] += w;
-    sums->value[1] += w * z;
-    if (has_color) {
-      const cv::Vec3b& c = rgb_.ptr<cv::Vec3b>(y)[x];
-      int d = 0;
-      for (int k = 0; k < 3; ++k) d += (int(c[k]) - color_p[k]) * (int(c[k]) - color_p[k]);
-      if (d >= color_threshold_sq_) continue;  // f_i = 0
+    if (kColor) {
+      const uint8_t* c = rgb_data + y * rgb_step + 3 * x;
+      const int d0 = int(c[0]) - color_p[0], d1 = int(c[1]) - color_p[1], d2 = int(c[2]) - color_p[2];
+      if (d0 * d0 + d1 * d1 + d2 * d2 >= color_threshold_sq_) continue;  // f_i = 0
     }
-    sums->weight[0] += w;
-    sums->value[0] += w * z;
-    const double dist_sq = double(du) * du + double(dv) * dv;
-    if (nearest_sq < 0.0 || dist_sq < nearest_sq) nearest_sq = dist_sq;
+    const double w = spatial_centre[dv * ws + du];  // f_s
+    weight += w;
+    value += w * z;
+    const double cut = double(du) * du + double(dv) * dv + params_.truncation;
+    if (cut < cutoff_sq) cutoff_sq = cut;
   }
-  // p itself, when known (denoising): distance 0, same side, same colour.
-  const float zp = depth.ptr<float>(v)[u];
-  if (!std::isnan(zp)) {
-    ++sums->known;
-    for (int t = 0; t < 3; ++t) {
-      sums->weight[t] += 1.0;
-      sums->value[t] += zp;
-    }
-  }
+  if (weight <= 0.0) return false;
+  *mean = static_cast<float>(value / weight);
+  return true;
 }
 
 }  // namespace kinect3d

@@ -16,8 +16,9 @@ struct TrilateralHoleFillerParams {
   double min_known_fraction = 0.8;  ///< ... this fraction known (non-hole or already filled).
   /// Largest n (odd). The thesis grows n without bound; past this the pixel is filled with what the
   /// window holds, which bounds the work per pixel (a straight hole border needs n ~ 5x the hole's
-  /// width to reach 80%) while sigma_d = 1 makes pixels that far away weigh nothing anyway.
-  int max_window = 21;
+  /// width to reach 80%) while sigma_d = 1 makes pixels that far away weigh nothing anyway (a pixel
+  /// 7 px off weighs e^-24 of one 1 px off).
+  int max_window = 15;
 };
 
 class TrilateralHoleFiller {

@@ -15,14 +15,21 @@ struct TrilateralKernelParams {
   double spatial_sigma = 1.0;  ///< sigma_d of f_s (pixels), Eq. 4.8.
   double color_epsilon = 0.1;  ///< epsilon of f_i, Euclidean RGB distance with channels in [0, 1] (Eq. 4.10).
   /// Rings of the window farther than sqrt(d0^2 + truncation) from p, d0 the nearest contributing
-  /// pixel, are skipped: their Gaussian weight is below exp(-truncation / 2) of the nearest one's
-  /// (41.4 -> 1e-9), so the sum is unchanged to float precision while large windows cost little.
-  double truncation = 41.4;
+  /// pixel, are skipped: each of their pixels weighs less than exp(-truncation / 2) of the nearest
+  /// one (13.8 -> 1e-3; together < 0.5% of k_p for sigma_d = 1), so the mean moves by < 0.5% of the
+  /// depth spread of the same-side pixels of the window, while large windows cost what small ones
+  /// do. A huge value gives the exact sum.
+  double truncation = 13.8;
 };
 
-/// Which of the three kernels a weighted mean uses; the hole filler falls back in this order
-/// when no pixel of the window passes all of them.
-enum class TrilateralTerms { kAll = 0, kNoColor = 1, kSpatialOnly = 2 };
+/// Which kernels a weighted mean uses; the hole filler falls back in this order when no pixel of
+/// the window passes all of them.
+enum class TrilateralTerms {
+  kAll,          ///< f_s f_r f_i, Eq. 4.8
+  kNoColor,      ///< f_s f_r: same side of the edges, any colour
+  kColorOnly,    ///< f_s f_i: for a region closed by edges with no depth inside, the similar colour
+  kSpatialOnly,  ///< f_s
+};
 
 class TrilateralKernel {
  public:
@@ -33,15 +40,10 @@ class TrilateralKernel {
   /// Both are referenced, not copied, and must outlive the evaluate() calls.
   void setImages(const cv::Mat& rgb, const cv::Mat& edges);
 
-  struct Sums {
-    double weight[3] = {0, 0, 0};  ///< k_p per TrilateralTerms
-    double value[3] = {0, 0, 0};   ///< sum of weight * D(q) per TrilateralTerms
-    int known = 0;                 ///< known pixels in the window (counted over the visited rings)
-  };
-
-  /// The three weighted sums of Eq. 4.8 at pixel (u, v) over the (2 radius + 1)^2 window of
-  /// `depth` (CV_32FC1; NaN = unknown, never used as q).
-  void evaluate(const cv::Mat& depth, int u, int v, int radius, Sums* sums) const;
+  /// The weighted mean of Eq. 4.8 at pixel (u, v) over the (2 radius + 1)^2 window of `depth`
+  /// (CV_32FC1; NaN = unknown, never used as q) with the given kernels. Returns false when no
+  /// pixel of the window passes them (k_p = 0). p itself takes part when known (denoising).
+  bool weightedMean(const cv::Mat& depth, int u, int v, int radius, TrilateralTerms terms, float* mean) const;
 
   /// Eq. 4.11: the non-edge 8-neighbour of (u, v) with the closest colour, or (u, v) itself when
   /// it is not an edge pixel or has no such neighbour.
@@ -61,7 +63,12 @@ class TrilateralKernel {
   int color_threshold_sq_;       ///< epsilon^2 in 8-bit units squared summed over channels
   std::vector<Offset> offsets_;  ///< ring order, up to max_radius + 1 (the surrogate shifts the origin)
   std::vector<double> spatial_;  ///< f_s by (du, dv) relative to p, (2 max_radius + 1)^2
+  template <bool kEdges, bool kColor, bool kBounds>
+  bool sweep(const cv::Mat& depth, int u, int v, int radius, float* mean) const;
+
   cv::Mat rgb_, edges_;
+  cv::Mat edge_integral_;                 ///< to skip the visibility sweep where a window holds no edge at all
+  mutable std::vector<uint8_t> blocked_;  ///< scratch of weightedMean(): one kernel per thread
 };
 
 }  // namespace kinect3d

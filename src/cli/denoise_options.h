@@ -1,0 +1,26 @@
+#pragma once
+// The denoise stage's tunables as command-line options, one per entry of denoiseParamTable (the
+// same names as the `denoise` node's parameters), shared by `kinect3d denoise` and others that run
+// the stage.
+#include <string>
+#include <variant>
+
+#include "cli/command.h"
+#include "kinect3d_denoise/depth_denoiser.h"
+
+namespace kinect3d::cli {
+
+/// Adds --method and one option per denoiseParamTable entry, bound to `params` (defaults shown).
+inline void addDenoiseOptions(po::options_description& options, DepthDenoiserParams& params, std::string& method) {
+  options.add_options()("method", po::value(&method)->default_value(toString(params.method)),
+                        "trilateral | jbf | guided | bicubic | median | none");
+  for (const DenoiseParamRef& ref : denoiseParamTable(params)) {
+    std::visit(
+        [&](auto* value) {
+          options.add_options()(ref.name.c_str(), po::value(value)->default_value(*value), ref.doc.c_str());
+        },
+        ref.value);
+  }
+}
+
+}  // namespace kinect3d::cli
