@@ -17,6 +17,9 @@ enum class DepthSensorType { kIdeal, kKinect1, kKinect2 };
 DepthSensorType parseDepthSensorType(const std::string& name);
 std::string toString(DepthSensorType type);
 /// Registered image grid of the sensor: 640x480 f = 525 (kinect1, ideal), 512x424 f = 365 (kinect2).
+/// For kinect2 the colour is rendered straight onto the depth grid: what resampling the 1920x1080
+/// colour image onto it with an exact registration gives (as iai_kinect2's "sd" topics), without the
+/// colour camera's parallax.
 CameraIntrinsics sensorIntrinsics(DepthSensorType type);
 
 struct DepthSensorParams {
