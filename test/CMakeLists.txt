@@ -19,3 +19,10 @@ target_compile_definitions(simulated_bag_checker PRIVATE KINECT3D_CLI="$<TARGET_
 add_dependencies(simulated_bag_checker kinect3d_cli)
 target_link_libraries(simulated_bag_checker ${catkin_LIBRARIES})
 add_rostest(simulated_bag.test DEPENDENCIES simulated_bag_checker)
+
+# capture stage: driver (sim backend) -> view_selector (every_n) -> segmentation, masks against the simulator's truth.
+catkin_add_executable_with_gtest(capture_pipeline_test capture_pipeline_test.cpp EXCLUDE_FROM_ALL)
+target_include_directories(capture_pipeline_test PRIVATE ${PROJECT_SOURCE_DIR}/src ${catkin_INCLUDE_DIRS})
+add_dependencies(capture_pipeline_test kinect3d_cli driver view_selector segmentation)
+target_link_libraries(capture_pipeline_test kinect3d_ros kinect3d_capture ${catkin_LIBRARIES})
+add_rostest(capture_pipeline.test DEPENDENCIES capture_pipeline_test)

@@ -56,7 +56,12 @@ GrabResult FolderPlaybackDevice::grab(RGBDFrame* frame, double timeout_s) {
     // Frame i is "exposed" at start + i / rate; wait for the next one, or skip to the newest when late.
     const double elapsed = std::chrono::duration<double>(Clock::now() - start_time_).count();
     const size_t due = static_cast<size_t>(std::floor(elapsed * options_.rate));
-    if (due > index) index = std::min(due, source_->size() - 1);
+    if (due > index) {
+      const size_t newest = std::min(due, source_->size() - 1);
+      warn(description() + ": reading is slower than " + std::to_string(options_.rate) + " Hz; skipped " +
+           std::to_string(newest - index) + " frame(s) as a live camera would");
+      index = newest;
+    }
     const double wait = index / options_.rate - elapsed;
     if (wait > timeout_s) {
       std::this_thread::sleep_for(std::chrono::duration<double>(timeout_s));

@@ -1,0 +1,41 @@
+<?xml version="1.0"?>
+<!-- Scans an object live: a Kinect-class camera through the whole pipeline (DESIGN.md section 2).
+     roslaunch kinect3d live.launch backend:=freenect            (Microsoft Kinect v1)
+     roslaunch kinect3d live.launch backend:=openni2 mode:=manual (Xtion / Carmine; space takes a view)
+     A simulated scan streams as if live with backend:=sim device:=<kinect3d simulate folder>. -->
+<launch>
+  <arg name="backend" default="freenect" doc="freenect (Microsoft Kinect v1), openni2 (PrimeSense, Xtion, Carmine, .oni), sim or dataset"/>
+  <arg name="device" default="" doc="openni2: URI or .oni path (empty = first device); freenect: index; sim/dataset: folder"/>
+  <arg name="camera" default="camera" doc="topic namespace of the driver"/>
+  <arg name="device_mode" default="" doc="WIDTHxHEIGHT@FPS; empty = 640x480@30"/>
+  <arg name="rgb_camera_info" default="" doc="camera_info YAML of the colour camera"/>
+  <arg name="depth_camera_info" default="" doc="camera_info YAML of the depth camera (freenect)"/>
+  <arg name="mode" default="manual" doc="view selection: manual (service capture_view or a key press), every_n or interval"/>
+  <arg name="every_n" default="30" doc="with mode every_n: take every n-th synchronised frame"/>
+  <arg name="interval" default="1.0" doc="with mode interval: seconds between views"/>
+  <arg name="views" default="24" doc="view budget; scan/complete is published when it is reached"/>
+  <arg name="denoise_method" default="trilateral" doc="trilateral (thesis ch. 4), jbf, guided, bicubic, median or none"/>
+  <arg name="superres_factor" default="1" doc="depth super-resolution factor: 1 (pass through), 2 or 4"/>
+  <arg name="rviz" default="false" doc="start rviz with the kinect3d view of every stage"/>
+
+  <include file="$(find kinect3d)/launch/includes/capture.launch.xml">
+    <arg name="backend" value="$(arg backend)"/>
+    <arg name="device" value="$(arg device)"/>
+    <arg name="camera" value="$(arg camera)"/>
+    <arg name="mode" value="$(arg device_mode)"/>
+    <arg name="rgb_camera_info" value="$(arg rgb_camera_info)"/>
+    <arg name="depth_camera_info" value="$(arg depth_camera_info)"/>
+  </include>
+
+  <include file="$(find kinect3d)/launch/includes/pipeline.launch.xml">
+    <arg name="camera" value="$(arg camera)"/>
+    <arg name="mode" value="$(arg mode)"/>
+    <arg name="every_n" value="$(arg every_n)"/>
+    <arg name="interval" value="$(arg interval)"/>
+    <arg name="views" value="$(arg views)"/>
+    <arg name="denoise_method" value="$(arg denoise_method)"/>
+    <arg name="superres_factor" value="$(arg superres_factor)"/>
+  </include>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find kinect3d)/launch/config/kinect3d.rviz"/>
+</launch>
