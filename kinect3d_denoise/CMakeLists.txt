@@ -29,6 +29,20 @@ install(TARGETS kinect3d_denoise ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTIN
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(kinect3d_denoise_test
     test/test_main.cpp
+    test/bicubic_hole_filler_test.cpp
+    test/color_edge_detector_test.cpp
+    test/depth_denoiser_test.cpp
+    test/depth_edge_extractor_test.cpp
+    test/depth_metrics_test.cpp
+    test/guided_hole_filler_test.cpp
+    test/homogeneous_region_denoiser_test.cpp
+    test/joint_bilateral_hole_filler_test.cpp
+    test/kinect_degradation_test.cpp
+    test/median_hole_filler_test.cpp
+    test/noisy_depth_edge_detector_test.cpp
+    test/normalized_canny_test.cpp
+    test/trilateral_hole_filler_test.cpp
+    test/trilateral_kernel_test.cpp
   )
   target_compile_definitions(kinect3d_denoise_test PRIVATE KINECT3D_SHARED_DATA="${KINECT3D_SHARED_DATA}")
   target_include_directories(kinect3d_denoise_test PRIVATE ${PROJECT_SOURCE_DIR}/test/include)

@@ -1,0 +1,183 @@
+#include "kinect3d_denoise/depth_denoiser.h"
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+#include "nan_mask.h"
+
+#include "kinect3d_capture/depth_conversion.h"
+#include "kinect3d_capture/error.h"
+#include "kinect3d_capture/image_io.h"
+#include "kinect3d_test/shared_data.h"
+
+namespace kinect3d {
+namespace {
+
+const float kNaN = std::nanf("");
+
+TEST(DepthDenoiser, MethodNamesRoundTrip) {
+  for (DenoiseMethod m : allDenoiseMethods()) EXPECT_EQ(denoiseMethodFromString(toString(m)), m);
+  EXPECT_THROW(denoiseMethodFromString("bilateral"), InputError);
+}
+
+TEST(DepthDenoiser, EveryMethodFillsAndNoneDoesNot) {
+  cv::Mat depth(40, 40, CV_32FC1, cv::Scalar(1.f));
+  cv::Mat rgb(40, 40, CV_8UC3, cv::Scalar(128, 128, 128));
+  depth(cv::Rect(10, 10, 8, 8)).setTo(kNaN);
+  for (DenoiseMethod m : allDenoiseMethods()) {
+    DepthDenoiserParams p;
+    p.method = m;
+    cv::Mat out;
+    DepthDenoiser(p).compute(rgb, depth, cv::Mat(), out);
+    const int holes = kinect3d_test::nanCount(out);
+    if (m == DenoiseMethod::kNone)
+      EXPECT_EQ(holes, 64) << toString(m);
+    else
+      EXPECT_EQ(holes, 0) << toString(m);
+  }
+}
+
+TEST(DepthDenoiser, WithAMaskFillsInsideItsDilationAndReturnsDepthMasked) {
+  cv::Mat depth(60, 60, CV_32FC1, cv::Scalar(1.f));
+  cv::Mat rgb(60, 60, CV_8UC3, cv::Scalar(100, 100, 100));
+  cv::Mat mask = cv::Mat::zeros(depth.size(), CV_8UC1);
+  mask(cv::Rect(10, 10, 30, 30)).setTo(255);
+  depth(cv::Rect(20, 20, 6, 6)).setTo(kNaN);  // inside the object
+  depth(cv::Rect(38, 20, 6, 6)).setTo(kNaN);  // on its rim
+  depth(cv::Rect(50, 50, 6, 6)).setTo(kNaN);  // far outside
+  DepthDenoiserParams p;
+  cv::Mat out;
+  RGBDFrame in, result;
+  in.rgb = rgb;
+  in.depth = depth;
+  in.mask = mask;
+  in.intrinsics = CameraIntrinsics::kinect1().scaled(60.0 / 640.0);
+  in.intrinsics.width = in.intrinsics.height = 60;
+  DepthDenoiser(p).compute(in, result);
+  out = result.depth;
+  EXPECT_EQ(kinect3d_test::nanCount(out(cv::Rect(10, 10, 30, 30))), 0);
+  EXPECT_EQ(cv::countNonZero((out == out) & (mask == 0)), 0);  // masked
+  ASSERT_FALSE(result.steps.empty());
+  EXPECT_EQ(result.steps.back(), "denoise:trilateral");
+}
+
+// ---- real Kinect frames ------------------------------------------------------------------------
+
+struct RealFrame {
+  std::string name;
+  cv::Mat rgb, depth;
+};
+
+std::vector<RealFrame> realFrames() {
+  std::vector<RealFrame> frames;
+  namespace fs = std::filesystem;
+  const fs::path grabber = kinect3d_test::sharedData("kinect_frames/pcl_grabber");
+  if (fs::is_directory(grabber)) {
+    for (const auto& e : fs::directory_iterator(grabber)) {
+      const std::string p = e.path().string();
+      const std::string suffix = "_depth.tiff";
+      if (p.size() < suffix.size() || p.compare(p.size() - suffix.size(), suffix.size(), suffix) != 0) continue;
+      const std::string prefix = p.substr(0, p.size() - suffix.size());
+      frames.push_back({e.path().filename().string(), readColorImage(prefix + "_rgb.tiff"),
+                        depthFromUint16(readSingleChannelImage(p), 1000.0)});
+    }
+  }
+  const fs::path tum = kinect3d_test::sharedData("tum_frames");
+  for (const std::string& stem : {"TUM", "fr1_desk_a", "fr1_desk_b"}) {
+    const fs::path color = tum / (stem + "_color.png"), depth = tum / (stem + "_depth.png");
+    if (fs::exists(color) && fs::exists(depth))
+      frames.push_back(
+          {stem, readColorImage(color.string()), depthFromUint16(readSingleChannelImage(depth.string()), 5000.0)});
+  }
+  return frames;
+}
+
+// Checks the two properties the issue asks of real frames: every filled pixel lies within the range
+// of the valid pixels around its hole, and filled depth does not cross clean depth edges (each
+// filled pixel off the edges lies within the range of the valid pixels it can reach without
+// crossing an edge, i.e. of its 4-connected edge-free component near the holes).
+void checkFill(const RealFrame& f) {
+  SCOPED_TRACE(f.name);
+  ASSERT_EQ(f.rgb.size(), f.depth.size());
+  DepthDenoiserParams params;
+  cv::Mat out, edges;
+  DepthDenoiser(params).compute(f.rgb, f.depth, cv::Mat(), out, &edges);
+  const cv::Mat holes = kinect3d_test::nanMask(f.depth);
+  const cv::Mat filled = holes & (out == out);
+  EXPECT_GT(cv::countNonZero(holes), 1000);
+  EXPECT_GT(cv::countNonZero(filled), 0.95 * cv::countNonZero(holes));
+  const int reach = params.fill.max_window / 2 + params.denoise.window / 2 + 2;
+  cv::Mat near;
+  cv::dilate(holes, near, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * reach + 1, 2 * reach + 1)));
+  cv::Mat valid = ~holes;
+  // (1) range of the valid pixels around each hole.
+  cv::Mat hole_labels;
+  const int n_holes = cv::connectedComponents(holes, hole_labels, 8, CV_32S);
+  std::vector<float> lo(n_holes, std::numeric_limits<float>::infinity()), hi(n_holes, -lo[0]);
+  {
+    cv::Mat spread;  // each valid pixel near a hole, credited to every hole within reach
+    for (int l = 1; l < n_holes; ++l) {
+      cv::Rect box = cv::boundingRect(hole_labels == l);
+      box = cv::Rect(box.x - reach, box.y - reach, box.width + 2 * reach, box.height + 2 * reach) &
+            cv::Rect(0, 0, f.depth.cols, f.depth.rows);
+      cv::Mat region;
+      cv::dilate(hole_labels(box) == l, region,
+                 cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * reach + 1, 2 * reach + 1)));
+      for (int v = 0; v < box.height; ++v)
+        for (int u = 0; u < box.width; ++u) {
+          if (!region.at<uint8_t>(v, u)) continue;
+          const float z = f.depth.at<float>(box.y + v, box.x + u);
+          if (std::isnan(z)) continue;
+          lo[l] = std::min(lo[l], z);
+          hi[l] = std::max(hi[l], z);
+        }
+    }
+  }
+  int outside_range = 0;
+  for (int v = 0; v < out.rows; ++v)
+    for (int u = 0; u < out.cols; ++u) {
+      if (!filled.at<uint8_t>(v, u)) continue;
+      const int l = hole_labels.at<int>(v, u);
+      const float z = out.at<float>(v, u);
+      outside_range += (z < lo[l] - 1e-5f || z > hi[l] + 1e-5f);
+    }
+  EXPECT_EQ(outside_range, 0);
+  // (2) no crossing of clean edges.
+  cv::Mat free = near & (edges == 0), labels;
+  const int n = cv::connectedComponents(free, labels, 4, CV_32S);
+  std::vector<float> clo(n, std::numeric_limits<float>::infinity()), chi(n, -clo[0]);
+  for (int v = 0; v < out.rows; ++v)
+    for (int u = 0; u < out.cols; ++u) {
+      const int l = labels.at<int>(v, u);
+      const float z = f.depth.at<float>(v, u);
+      if (l == 0 || std::isnan(z)) continue;
+      clo[l] = std::min(clo[l], z);
+      chi[l] = std::max(chi[l], z);
+    }
+  int crossing = 0, checked = 0;
+  for (int v = 0; v < out.rows; ++v)
+    for (int u = 0; u < out.cols; ++u) {
+      const int l = labels.at<int>(v, u);
+      if (!filled.at<uint8_t>(v, u) || l == 0 || !std::isfinite(clo[l])) continue;
+      const float z = out.at<float>(v, u);
+      ++checked;
+      crossing += (z < clo[l] - 1e-5f || z > chi[l] + 1e-5f);
+    }
+  EXPECT_GT(checked, 0);
+  EXPECT_EQ(crossing, 0) << "of " << checked << " filled pixels";
+}
+
+TEST(DepthDenoiser, RealKinectFramesAreFilledWithinRangeAndWithoutCrossingEdges) {
+  KINECT3D_REQUIRE_SHARED_DATA("kinect_frames/pcl_grabber");
+  KINECT3D_REQUIRE_SHARED_DATA("tum_frames");
+  const std::vector<RealFrame> frames = realFrames();
+  ASSERT_GE(frames.size(), 4u);
+  for (const RealFrame& f : frames) checkFill(f);
+}
+
+}  // namespace
+}  // namespace kinect3d
