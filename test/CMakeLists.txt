@@ -26,3 +26,10 @@ target_include_directories(capture_pipeline_test PRIVATE ${PROJECT_SOURCE_DIR}/s
 add_dependencies(capture_pipeline_test kinect3d_cli driver view_selector segmentation)
 target_link_libraries(capture_pipeline_test kinect3d_ros kinect3d_capture ${catkin_LIBRARIES})
 add_rostest(capture_pipeline.test DEPENDENCIES capture_pipeline_test)
+
+# capture stage: view_selector manual mode (capture_view, capture/finish) and the end of a dataset completing the scan.
+catkin_add_executable_with_gtest(view_selector_manual_test view_selector_manual_test.cpp EXCLUDE_FROM_ALL)
+target_include_directories(view_selector_manual_test PRIVATE ${catkin_INCLUDE_DIRS})
+add_dependencies(view_selector_manual_test kinect3d_cli driver view_selector ${PROJECT_NAME}_generate_messages_cpp)
+target_link_libraries(view_selector_manual_test ${catkin_LIBRARIES})
+add_rostest(view_selector_manual.test DEPENDENCIES view_selector_manual_test)
