@@ -37,6 +37,7 @@
   <depend>eigen</depend>
   <depend>libceres-dev</depend>
   <depend>yaml-cpp</depend>
+  <depend>nlohmann-json-dev</depend>
   <depend>boost</depend>
   <depend>libopenni2-dev</depend>
   <depend>libfreenect-dev</depend>
