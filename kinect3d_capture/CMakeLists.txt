@@ -58,7 +58,14 @@ endif()
 
 # ---- turntable simulator tests (own binary: they render, keep them apart from the fast unit tests) ----
 if(CATKIN_ENABLE_TESTING)
-  catkin_add_gtest(kinect3d_turntable_simulator_test test/test_main.cpp test/turntable_simulator_test.cpp)
+  catkin_add_gtest(kinect3d_turntable_simulator_test
+    test/test_main.cpp
+    test/triangle_mesh_test.cpp
+    test/builtin_objects_test.cpp
+    test/zbuffer_renderer_test.cpp
+    test/depth_sensor_model_test.cpp
+    test/turntable_simulator_test.cpp
+  )
   target_compile_definitions(kinect3d_turntable_simulator_test PRIVATE KINECT3D_SHARED_DATA="${KINECT3D_SHARED_DATA}")
   target_include_directories(kinect3d_turntable_simulator_test PRIVATE ${PROJECT_SOURCE_DIR}/test/include)
   target_link_libraries(kinect3d_turntable_simulator_test kinect3d_capture ${PCL_KDTREE_LIBRARIES})

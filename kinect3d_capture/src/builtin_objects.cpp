@@ -253,7 +253,8 @@ TriangleMesh makeMug(uint64_t seed) {
   const int base = static_cast<int>(m.vertices.size());
   for (int j = 0; j <= along; ++j) {
     const double t = kPi * j / along;
-    const Eigen::Vector3f c(ri + reach * static_cast<float>(std::sin(t)), 0.0f,
+    // The ends start just outside the inner wall, so the tube never shows inside the mug.
+    const Eigen::Vector3f c(ri + 0.001f + reach * static_cast<float>(std::sin(t)), 0.0f,
                             zc + half_height * static_cast<float>(std::cos(t)));
     const Eigen::Vector3f tangent =
         Eigen::Vector3f(reach * static_cast<float>(std::cos(t)), 0.0f, -half_height * static_cast<float>(std::sin(t)))

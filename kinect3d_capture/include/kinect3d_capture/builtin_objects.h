@@ -1,8 +1,8 @@
 #pragma once
 // Objects the turntable simulator can scan without a file, and the procedural texture it paints on
 // meshes that have no colour. All built-ins stand upright with +z up, their base at z = 0, centred on
-// the z axis, finely tessellated (edges <= 5 mm) so that per-vertex effects and nearest-vertex
-// searches behave.
+// the z axis, finely tessellated (grids of at most 5 mm, so triangle edges <= 7.1 mm) so that
+// per-vertex effects and nearest-vertex searches behave.
 #include <cstdint>
 #include <string>
 #include <vector>
