@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!-- Records a scan to a rosbag for replay.launch: the driver topics and /tf_static.
      roslaunch kinect3d record.launch backend:=freenect bag:=$HOME/scan.bag
-     (Without ROS: kinect3d record --device freenect --out DIR writes a views folder.) -->
+     (Without ROS, `kinect3d record` with the device freenect writes a views folder.) -->
 <launch>
   <arg name="bag" doc="rosbag to write"/>
   <arg name="backend" default="freenect" doc="freenect (Kinect v1), openni2 (PrimeSense, Xtion, .oni), sim or dataset"/>

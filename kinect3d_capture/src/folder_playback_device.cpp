@@ -84,6 +84,8 @@ GrabResult FolderPlaybackDevice::grab(RGBDFrame* frame, double timeout_s) {
   out.view_id = static_cast<uint32_t>(frames_delivered_);
   out.steps = {"capture:" + kind_};
   *frame = std::move(out);
+  // The camera's clock starts with the first frame delivered, so reading it does not count as lateness.
+  if (frames_delivered_ == 0) start_time_ = Clock::now();
   next_ = index + 1;
   ++frames_delivered_;
   return GrabResult::kFrame;

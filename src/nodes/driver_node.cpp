@@ -177,7 +177,7 @@ class DriverNode {
                          rgb_info_pub_.getNumSubscribers() == 0)) {
       ros::WallDuration(0.05).sleep();
     }
-    ros::WallDuration(0.2).sleep();  // let the other subscriber connections finish
+    ros::WallDuration(1.0).sleep();  // let other subscribers' connections (e.g. rosbag record's) finish
   }
 
   void publish(const kinect3d::RGBDFrame& frame) {
