@@ -33,6 +33,9 @@ foreach(stage capture denoise registration modeling)
     list(APPEND KINECT3D_EXPORTED_INCLUDES kinect3d_${stage}/include)
   endif()
 endforeach()
+# dynamic_reconfigure (cfg/): generated before catkin_package so the Config headers are exported.
+generate_dynamic_reconfigure_options(cfg/Denoise.cfg)
+
 catkin_package(
   INCLUDE_DIRS ${KINECT3D_EXPORTED_INCLUDES}
   LIBRARIES kinect3d_capture

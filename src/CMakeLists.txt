@@ -37,6 +37,10 @@ foreach(node driver view_selector segmentation)
   install(TARGETS ${node} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
 # denoise stage
+add_executable(denoise nodes/denoise_node.cpp)
+add_dependencies(denoise ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
+target_link_libraries(denoise kinect3d_ros kinect3d_denoise ${catkin_LIBRARIES})
+install(TARGETS denoise RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # registration stage
 # modeling stage
 
