@@ -7,6 +7,7 @@ add_library(kinect3d_denoise
   src/depth_denoiser.cpp
   src/depth_edge_extractor.cpp
   src/depth_metrics.cpp
+  src/depth_super_resolution.cpp
   src/guided_hole_filler.cpp
   src/homogeneous_region_denoiser.cpp
   src/joint_bilateral_hole_filler.cpp
@@ -34,6 +35,7 @@ if(CATKIN_ENABLE_TESTING)
     test/depth_denoiser_test.cpp
     test/depth_edge_extractor_test.cpp
     test/depth_metrics_test.cpp
+    test/depth_super_resolution_test.cpp
     test/guided_hole_filler_test.cpp
     test/homogeneous_region_denoiser_test.cpp
     test/joint_bilateral_hole_filler_test.cpp

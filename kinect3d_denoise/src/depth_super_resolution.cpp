@@ -44,16 +44,21 @@ inline float colorDistance(const cv::Vec3b& a, const cv::Vec3b& b) {
 }
 
 /// Pixel-pair weights of the WLS on the high-resolution grid: horizontal(y, x) links (x, x+1),
-/// vertical(y, x) links (y, y+1); the last column / row is 0.
+/// vertical(y, x) links (y, y+1); the last column / row is 0. The horizontal weights are also kept
+/// transposed (see solveColumns).
 struct LinkWeights {
-  cv::Mat horizontal, vertical;
+  cv::Mat horizontal, vertical, horizontal_t;
+  void transposeHorizontal() { cv::transpose(horizontal, horizontal_t); }
 };
 
 /// Static guidance: exp(-|I_p - I_q| / sigma), 0 on links that touch a hole.
-LinkWeights colorWeights(const cv::Mat& rgb, const cv::Mat& valid, double sigma) {
+void colorWeights(const cv::Mat& rgb, const cv::Mat& valid, double sigma, LinkWeights& w) {
   const auto& table = expTable();
   const float inv_sigma = static_cast<float>(1.0 / sigma);
-  LinkWeights w{cv::Mat::zeros(rgb.size(), CV_32F), cv::Mat::zeros(rgb.size(), CV_32F)};
+  w.horizontal.create(rgb.size(), CV_32F);
+  w.vertical.create(rgb.size(), CV_32F);
+  w.horizontal.setTo(0.f);
+  w.vertical.setTo(0.f);
   for (int y = 0; y < rgb.rows; ++y) {
     const auto* c = rgb.ptr<cv::Vec3b>(y);
     const auto* c_next = rgb.ptr<cv::Vec3b>(std::min(y + 1, rgb.rows - 1));
@@ -67,75 +72,31 @@ LinkWeights colorWeights(const cv::Mat& rgb, const cv::Mat& valid, double sigma)
       if (y + 1 < rgb.rows && v_next[x]) wv[x] = expNeg(table, colorDistance(c[x], c_next[x]) * inv_sigma);
     }
   }
-  return w;
+  w.transposeHorizontal();
 }
 
-/// Dynamic guidance (Ham et al. 2018, Eq. 10's Welsch weight on the current estimate u): the static
-/// weights times exp(-(u_p - u_q)^2 / (2 sigma^2)).
-LinkWeights dynamicWeights(const LinkWeights& color, const cv::Mat& u, double sigma) {
+/// Dynamic guidance (Ham et al. 2018: the Welsch penalty's weight on the current estimate u): the
+/// static weights times exp(-(u_p - u_q)^2 / (2 sigma^2)).
+void dynamicWeights(const LinkWeights& color, const cv::Mat& u, double sigma, LinkWeights& w) {
   const auto& table = expTable();
   const float k = static_cast<float>(1.0 / (2.0 * sigma * sigma));
-  LinkWeights w{color.horizontal.clone(), color.vertical.clone()};
+  w.horizontal.create(u.size(), CV_32F);
+  w.vertical.create(u.size(), CV_32F);
   for (int y = 0; y < u.rows; ++y) {
     const float* p = u.ptr<float>(y);
     const float* p_next = u.ptr<float>(std::min(y + 1, u.rows - 1));
+    const float* ch = color.horizontal.ptr<float>(y);
+    const float* cv_ = color.vertical.ptr<float>(y);
     float* wh = w.horizontal.ptr<float>(y);
     float* wv = w.vertical.ptr<float>(y);
     for (int x = 0; x < u.cols; ++x) {
-      if (x + 1 < u.cols) {
-        const float d = p[x + 1] - p[x];
-        wh[x] *= expNeg(table, d * d * k);
-      }
-      const float d = p_next[x] - p[x];
-      wv[x] *= expNeg(table, d * d * k);
+      const float dh = x + 1 < u.cols ? p[x + 1] - p[x] : 0.f;
+      const float dv = p_next[x] - p[x];
+      wh[x] = ch[x] * expNeg(table, dh * dh * k);
+      wv[x] = cv_[x] * expNeg(table, dv * dv * k);
     }
   }
-  return w;
-}
-
-// The separable WLS solver of Min et al. 2014 (Eqs. 6-8): each pass solves (I + lambda_t A_w) x = b
-// along every row, then along every column, a tridiagonal system by the Thomas algorithm. Written by
-// hand because cv::ximgproc::fastGlobalSmootherFilter derives its weights from an 8-bit guide alone,
-// and this solve needs arbitrary weights (colour x current depth x holes) and a slope right-hand side.
-// Row systems are solved as column systems of the transposed image: the Thomas recursion is serial
-// along a line, so running it across many lines at once is what lets it vectorise.
-
-/// Column systems for one or two right-hand sides sharing the matrix (b2 may be null), swept row by
-/// row so the inner loop runs along memory (and vectorises); wv(y, x) links (y, x) and (y + 1, x).
-void solveCols(const cv::Mat& wv, float lambda, cv::Mat& b1, cv::Mat* b2) {
-  const int rows = b1.rows, cols = b1.cols;
-  cv::Mat c_prime(rows, cols, CV_32F);
-  for (int y = 0; y < rows; ++y) {
-    const float* w_up = y ? wv.ptr<float>(y - 1) : nullptr;
-    const float* w_down = wv.ptr<float>(y);
-    const bool last = y + 1 == rows;
-    float* cp = c_prime.ptr<float>(y);
-    const float* cp_up = y ? c_prime.ptr<float>(y - 1) : nullptr;
-    float* x1 = b1.ptr<float>(y);
-    const float* x1_up = y ? b1.ptr<float>(y - 1) : nullptr;
-    float* x2 = b2 ? b2->ptr<float>(y) : nullptr;
-    const float* x2_up = (b2 && y) ? b2->ptr<float>(y - 1) : nullptr;
-    for (int x = 0; x < cols; ++x) {
-      const float wu = y ? w_up[x] : 0.f;
-      const float wd = last ? 0.f : w_down[x];
-      const float a = -lambda * wu;
-      const float inv = 1.f / (1.f + lambda * (wu + wd) - (y ? a * cp_up[x] : 0.f));
-      cp[x] = -lambda * wd * inv;
-      x1[x] = (x1[x] - (y ? a * x1_up[x] : 0.f)) * inv;
-      if (x2) x2[x] = (x2[x] - (y ? a * x2_up[x] : 0.f)) * inv;
-    }
-  }
-  for (int y = rows - 2; y >= 0; --y) {
-    const float* cp = c_prime.ptr<float>(y);
-    float* x1 = b1.ptr<float>(y);
-    const float* x1_down = b1.ptr<float>(y + 1);
-    for (int x = 0; x < cols; ++x) x1[x] -= cp[x] * x1_down[x];
-    if (b2) {
-      float* x2 = b2->ptr<float>(y);
-      const float* x2_down = b2->ptr<float>(y + 1);
-      for (int x = 0; x < cols; ++x) x2[x] -= cp[x] * x2_down[x];
-    }
-  }
+  w.transposeHorizontal();
 }
 
 /// lambda_t of pass t (Min et al. 2014, Eq. 9): the passes together act as one solve with lambda.
@@ -143,64 +104,161 @@ float passLambda(double lambda, int t, int passes) {
   return static_cast<float>(1.5 * lambda * std::pow(4.0, passes - t - 1) / (std::pow(4.0, passes) - 1.0));
 }
 
-/// Link weights with the horizontal ones transposed, ready for the column solver.
-struct SolverWeights {
-  cv::Mat horizontal_t, vertical;
-  explicit SolverWeights(const LinkWeights& w) : vertical(w.vertical) { cv::transpose(w.horizontal, horizontal_t); }
+/// The separable WLS solver of Min et al. 2014 (Eqs. 6-9): each pass solves (I + lambda_t A_w) x = b
+/// along every row, then along every column, a tridiagonal system by the Thomas algorithm. Written by
+/// hand because cv::ximgproc::fastGlobalSmootherFilter derives its weights from an 8-bit guide alone,
+/// and this solve needs arbitrary weights (colour x current depth x holes) and a slope right-hand side.
+/// Row systems are solved as column systems of the transposed image: the Thomas recursion is serial
+/// along a line, so running it across many lines at once is what lets it vectorise. The buffers are
+/// kept between calls (one solver per thread): fresh multi-megabyte allocations page-fault, which
+/// cost as much as the solve itself.
+class WlsSolver {
+ public:
+  /// argmin_u sum (u - data)^2 + lambda sum w_pq (u_p - u_q - g_pq)^2, g = slope (null = 0).
+  void solve(const cv::Mat& data, const LinkWeights& w, double lambda, int passes, const LinkWeights* slope,
+             cv::Mat& u) {
+    data.copyTo(u);
+    for (int t = 0; t < passes; ++t) {
+      const float lt = passLambda(lambda, t, passes);
+      cv::transpose(u, u_t_);
+      if (slope) addSlopeFlux(w.horizontal_t, slope->horizontal_t, lt, u_t_);
+      solveColumns(w.horizontal_t, lt, u_t_, nullptr);
+      cv::transpose(u_t_, u);
+      if (slope) addSlopeFlux(w.vertical, slope->vertical, lt, u);
+      solveColumns(w.vertical, lt, u, nullptr);
+    }
+  }
+
+  /// Normalised WLS S(conf * data) / S(conf): data weighted by conf (Min et al. 2014, Eq. 11).
+  void solveWeighted(const cv::Mat& data, const cv::Mat& conf, const LinkWeights& w, double lambda, int passes,
+                     cv::Mat& u) {
+    cv::multiply(data, conf, num_);
+    conf.copyTo(den_);
+    for (int t = 0; t < passes; ++t) {
+      const float lt = passLambda(lambda, t, passes);
+      cv::transpose(num_, u_t_);
+      cv::transpose(den_, den_t_);
+      solveColumns(w.horizontal_t, lt, u_t_, &den_t_);
+      cv::transpose(u_t_, num_);
+      cv::transpose(den_t_, den_);
+      solveColumns(w.vertical, lt, num_, &den_);
+    }
+    u.create(data.size(), CV_32F);
+    for (int y = 0; y < u.rows; ++y) {
+      const float* n = num_.ptr<float>(y);
+      const float* d = den_.ptr<float>(y);
+      float* out = u.ptr<float>(y);
+      for (int x = 0; x < u.cols; ++x) out[x] = n[x] / std::max(d[x], 1e-6f);
+    }
+  }
+
+ private:
+  /// Adds lambda (w_{i-1} g_{i-1} - w_i g_i) along the columns of u: the slope term's right-hand side.
+  static void addSlopeFlux(const cv::Mat& w, const cv::Mat& g, float lambda, cv::Mat& u) {
+    for (int y = 0; y < u.rows; ++y) {
+      const float* wc = w.ptr<float>(y);
+      const float* gc = g.ptr<float>(y);
+      const float* wu = y ? w.ptr<float>(y - 1) : nullptr;
+      const float* gu = y ? g.ptr<float>(y - 1) : nullptr;
+      float* pu = u.ptr<float>(y);
+      for (int x = 0; x < u.cols; ++x) pu[x] += lambda * ((y ? wu[x] * gu[x] : 0.f) - wc[x] * gc[x]);
+    }
+  }
+
+  /// Column systems for one or two right-hand sides sharing the matrix (b2 may be null), swept row by
+  /// row so the inner loop runs along memory; wv(y, x) links (y, x) and (y + 1, x).
+  void solveColumns(const cv::Mat& wv, float lambda, cv::Mat& b1, cv::Mat* b2) {
+    const int rows = b1.rows, cols = b1.cols;
+    c_prime_.create(rows, cols, CV_32F);
+    zeros_.assign(cols, 0.f);  // the row above the first: no link, no coefficient, no value
+    for (int y = 0; y < rows; ++y) {
+      const float* __restrict w_up = y ? wv.ptr<float>(y - 1) : zeros_.data();
+      const float* __restrict w_down = y + 1 < rows ? wv.ptr<float>(y) : zeros_.data();
+      const float* __restrict cp_up = y ? c_prime_.ptr<float>(y - 1) : zeros_.data();
+      float* __restrict cp = c_prime_.ptr<float>(y);
+      float* __restrict x1 = b1.ptr<float>(y);
+      const float* __restrict x1_up = y ? b1.ptr<float>(y - 1) : zeros_.data();
+      float* __restrict x2 = b2 ? b2->ptr<float>(y) : nullptr;
+      const float* __restrict x2_up = b2 ? (y ? b2->ptr<float>(y - 1) : zeros_.data()) : nullptr;
+      for (int x = 0; x < cols; ++x) {
+        const float a = -lambda * w_up[x];
+        const float c = -lambda * w_down[x];
+        const float inv = 1.f / (1.f - a - c - a * cp_up[x]);
+        cp[x] = c * inv;
+        x1[x] = (x1[x] - a * x1_up[x]) * inv;
+      }
+      if (x2) {
+        for (int x = 0; x < cols; ++x) {
+          const float a = -lambda * w_up[x];
+          const float c = -lambda * w_down[x];
+          const float inv = 1.f / (1.f - a - c - a * cp_up[x]);
+          x2[x] = (x2[x] - a * x2_up[x]) * inv;
+        }
+      }
+    }
+    for (int y = rows - 2; y >= 0; --y) {
+      const float* __restrict cp = c_prime_.ptr<float>(y);
+      float* __restrict x1 = b1.ptr<float>(y);
+      const float* __restrict x1_down = b1.ptr<float>(y + 1);
+      for (int x = 0; x < cols; ++x) x1[x] -= cp[x] * x1_down[x];
+      if (b2) {
+        float* __restrict x2 = b2->ptr<float>(y);
+        const float* __restrict x2_down = b2->ptr<float>(y + 1);
+        for (int x = 0; x < cols; ++x) x2[x] -= cp[x] * x2_down[x];
+      }
+    }
+  }
+
+  cv::Mat u_t_, c_prime_, num_, den_, den_t_;
+  std::vector<float> zeros_;
 };
 
-/// Adds lambda (w_{i-1} g_{i-1} - w_i g_i) along the columns of u: the slope term's right-hand side.
-void addSlopeFlux(const cv::Mat& w, const cv::Mat& g, float lambda, cv::Mat& u) {
-  for (int y = 0; y < u.rows; ++y) {
-    const float* wc = w.ptr<float>(y);
-    const float* gc = g.ptr<float>(y);
-    const float* wu = y ? w.ptr<float>(y - 1) : nullptr;
-    const float* gu = y ? g.ptr<float>(y - 1) : nullptr;
-    float* pu = u.ptr<float>(y);
-    for (int x = 0; x < u.cols; ++x) pu[x] += lambda * ((y ? wu[x] * gu[x] : 0.f) - wc[x] * gc[x]);
-  }
+/// Everything the edge-aware solve allocates, kept per thread between calls (see WlsSolver).
+struct EdgeAwareWorkspace {
+  WlsSolver solver;
+  LinkWeights color, dynamic, slopes;
+  LinkWeights valid_links, depth_only;
+  cv::Mat slope_conf, band, source_slope[2], u_slope[2];
+};
+
+/// Differences along the links: horizontal(y, x) = m(y, x+1) - m(y, x), vertical likewise; 0 at the end.
+void linkDifferences(const cv::Mat& m, cv::Mat& horizontal, cv::Mat& vertical) {
+  horizontal.create(m.size(), CV_32F);
+  vertical.create(m.size(), CV_32F);
+  horizontal.col(m.cols - 1).setTo(0.f);
+  vertical.row(m.rows - 1).setTo(0.f);
+  cv::Mat h = horizontal.colRange(0, m.cols - 1), v = vertical.rowRange(0, m.rows - 1);
+  cv::subtract(m.colRange(1, m.cols), m.colRange(0, m.cols - 1), h);
+  cv::subtract(m.rowRange(1, m.rows), m.rowRange(0, m.rows - 1), v);
 }
 
-/// argmin_u sum (u - data)^2 + lambda sum w_pq (u_p - u_q - g_pq)^2, g = slope (null = 0).
-cv::Mat solveWls(const cv::Mat& data, const SolverWeights& w, double lambda, int passes,
-                 const SolverWeights* slope = nullptr) {
-  cv::Mat u = data.clone(), u_t;
-  for (int t = 0; t < passes; ++t) {
-    const float lt = passLambda(lambda, t, passes);
-    cv::transpose(u, u_t);
-    if (slope) addSlopeFlux(w.horizontal_t, slope->horizontal_t, lt, u_t);
-    solveCols(w.horizontal_t, lt, u_t, nullptr);
-    cv::transpose(u_t, u);
-    if (slope) addSlopeFlux(w.vertical, slope->vertical, lt, u);
-    solveCols(w.vertical, lt, u, nullptr);
+/// The slope field g: the slopes of `source` along the links, averaged along the weights `smooth`
+/// with confidence conf * exp(-(g_source - g_u)^2 / (2 outlier_sigma^2)), so the slopes of links
+/// across depth edges (conf ~0), or that the current estimate u says are blurred edges, do not leak
+/// into the surfaces around them.
+void smoothedSlopes(const cv::Mat& source, const cv::Mat& u, const LinkWeights& smooth, const LinkWeights& conf,
+                    double outlier_sigma, double lambda, int passes, EdgeAwareWorkspace& ws) {
+  const auto& table = expTable();
+  const float k = static_cast<float>(1.0 / (2.0 * outlier_sigma * outlier_sigma));
+  linkDifferences(source, ws.source_slope[0], ws.source_slope[1]);
+  linkDifferences(u, ws.u_slope[0], ws.u_slope[1]);
+  for (int dir = 0; dir < 2; ++dir) {
+    const cv::Mat& c = dir == 0 ? conf.horizontal : conf.vertical;
+    ws.slope_conf.create(u.size(), CV_32F);
+    for (int y = 0; y < u.rows; ++y) {
+      const float* gs = ws.source_slope[dir].ptr<float>(y);
+      const float* gu = ws.u_slope[dir].ptr<float>(y);
+      const float* pc = c.ptr<float>(y);
+      float* out = ws.slope_conf.ptr<float>(y);
+      for (int x = 0; x < u.cols; ++x) {
+        const float d = gs[x] - gu[x];
+        out[x] = pc[x] * expNeg(table, d * d * k) + 1e-4f;
+      }
+    }
+    ws.solver.solveWeighted(ws.source_slope[dir], ws.slope_conf, smooth, lambda, passes,
+                            dir == 0 ? ws.slopes.horizontal : ws.slopes.vertical);
   }
-  return u;
-}
-
-/// Normalised WLS: S(conf * data) / S(conf), i.e. data weighted by conf (Min et al. 2014, Eq. 11).
-cv::Mat solveWlsWeighted(const cv::Mat& data, const cv::Mat& conf, const SolverWeights& w, double lambda, int passes) {
-  cv::Mat num = data.mul(conf), den = conf.clone(), num_t, den_t;
-  for (int t = 0; t < passes; ++t) {
-    const float lt = passLambda(lambda, t, passes);
-    cv::transpose(num, num_t);
-    cv::transpose(den, den_t);
-    solveCols(w.horizontal_t, lt, num_t, &den_t);
-    cv::transpose(num_t, num);
-    cv::transpose(den_t, den);
-    solveCols(w.vertical, lt, num, &den);
-  }
-  cv::Mat safe_den = cv::max(den, 1e-6f);
-  return num / safe_den;
-}
-
-/// Slopes of u along the links, averaged along the same weights with the link weight as confidence,
-/// so the slopes of links across depth edges (weight ~0) do not leak into the surfaces around them.
-LinkWeights smoothedSlopes(const cv::Mat& u, const LinkWeights& w, const SolverWeights& sw, double lambda, int passes) {
-  cv::Mat gh = cv::Mat::zeros(u.size(), CV_32F), gv = cv::Mat::zeros(u.size(), CV_32F);
-  cv::subtract(u.colRange(1, u.cols), u.colRange(0, u.cols - 1), gh.colRange(0, u.cols - 1));
-  cv::subtract(u.rowRange(1, u.rows), u.rowRange(0, u.rows - 1), gv.rowRange(0, u.rows - 1));
-  return {solveWlsWeighted(gh, w.horizontal + 1e-4f, sw, lambda, passes),
-          solveWlsWeighted(gv, w.vertical + 1e-4f, sw, lambda, passes)};
+  ws.slopes.transposeHorizontal();
 }
 
 /// Robust noise sigma of a depth image: 1.4826 MAD of neighbour differences / sqrt(2), falling back
@@ -371,6 +429,43 @@ std::string toString(SuperResolutionMethod method) {
   return "unknown";
 }
 
+std::vector<SuperResolutionParamRef> superResolutionParamTable(DepthSuperResolutionParams& p) {
+  return {
+      {"factor", "upsampling factor per side: 1 (pass through), 2 or 4", &p.factor},
+      {"lambda", "edge: smoothness weight of the WLS", &p.lambda},
+      {"color_sigma", "edge: static guidance, RGB distance (0-255) for weight 1/e", &p.color_sigma},
+      {"depth_sigma", "edge: dynamic guidance sigma in depth units (0 = from the estimated noise)", &p.depth_sigma},
+      {"depth_sigma_per_noise", "edge: automatic depth_sigma as this x the estimated noise sigma",
+       &p.depth_sigma_per_noise},
+      {"reweighting_iterations", "edge: majorise-minimise steps after the colour-only solve",
+       &p.reweighting_iterations},
+      {"solver_passes", "edge: passes T of the separable WLS solver", &p.solver_passes},
+      {"slope_lambda", "edge: smoothing of the slope field (0 = no slope term)", &p.slope_lambda},
+      {"slope_solve_lambda", "edge: smoothness weight of the slope-compensated solve", &p.slope_solve_lambda},
+      {"slope_rounds", "edge: slope estimation rounds", &p.slope_rounds},
+      {"slope_outlier_sigma_per_depth_sigma", "edge: data slopes off by more than this x depth_sigma are outliers",
+       &p.slope_outlier_sigma_per_depth_sigma},
+      {"slope_solver_passes", "edge: solver passes for the slope field", &p.slope_solver_passes},
+      {"edge_band_radius_lr", "edge: depth-edge band radius, low-resolution px", &p.edge_band_radius_lr},
+      {"edge_median_radius_lr", "edge: weighted-median radius in the band, low-resolution px",
+       &p.edge_median_radius_lr},
+      {"edge_median_color_sigma", "edge: colour sigma (0-255) of the weighted median", &p.edge_median_color_sigma},
+      {"jbu_radius", "jbu: window radius, low-resolution px", &p.jbu_radius},
+      {"jbu_spatial_sigma", "jbu: spatial sigma, low-resolution px", &p.jbu_spatial_sigma},
+      {"jbu_color_sigma", "jbu: colour sigma (0-255)", &p.jbu_color_sigma},
+      {"guided_radius", "guided: window radius, high-resolution px", &p.guided_radius},
+      {"guided_eps", "guided: regularisation, colour (0-255) units squared", &p.guided_eps},
+  };
+}
+
+cv::Mat superResolutionEdges(const cv::Mat& rgb_hr, const cv::Mat& depth_lr, const DepthEdgeParams& params) {
+  cv::Mat rgb_lr = rgb_hr;
+  if (rgb_hr.size() != depth_lr.size()) cv::resize(rgb_hr, rgb_lr, depth_lr.size(), 0, 0, cv::INTER_AREA);
+  cv::Mat edges;
+  DepthEdgeExtractor(params).compute(rgb_lr, depth_lr, edges);
+  return edges;
+}
+
 void DepthSuperResolution::compute(const cv::Mat& rgb_hr, const cv::Mat& depth_lr, const cv::Mat& depth_edges_lr,
                                    cv::Mat& depth_hr) const {
   const DepthSuperResolutionParams& p = params_;
@@ -419,29 +514,38 @@ void DepthSuperResolution::compute(const cv::Mat& rgb_hr, const cv::Mat& depth_l
       u = jointBilateralUpsample(rgb_hr, depth_lr, valid_lr, f, p);
       break;
     case SuperResolutionMethod::kEdgeAwareWls: {
+      thread_local EdgeAwareWorkspace ws;
       double depth_sigma = p.depth_sigma;
       if (depth_sigma <= 0.0) depth_sigma = p.depth_sigma_per_noise * estimateNoiseSigma(depth_lr, valid_lr);
-      const LinkWeights color = colorWeights(rgb_hr, valid, p.color_sigma);
-      u = solveWls(bicubic, SolverWeights(color), p.lambda, p.solver_passes);
+      colorWeights(rgb_hr, valid, p.color_sigma, ws.color);
+      ws.solver.solve(bicubic, ws.color, p.lambda, p.solver_passes, nullptr, u);
       if (depth_sigma > 0.0) {
         for (int it = 0; it < p.reweighting_iterations; ++it) {
-          const LinkWeights w = dynamicWeights(color, u, depth_sigma);
-          const SolverWeights sw(w);
-          u = solveWls(bicubic, sw, p.lambda, p.solver_passes);
+          dynamicWeights(ws.color, u, depth_sigma, ws.dynamic);
+          ws.solver.solve(bicubic, ws.dynamic, p.lambda, p.solver_passes, nullptr, u);
           if (it + 1 == p.reweighting_iterations && p.slope_lambda > 0.0) {
-            const SolverWeights slopes(smoothedSlopes(u, w, sw, p.slope_lambda, p.solver_passes));
-            u = solveWls(bicubic, sw, p.lambda, p.solver_passes, &slopes);
+            // Slopes from the bicubic data, not from u: u is flattened near borders and texture edges
+            // by the first-order prior, the data is not. Smoothed along depth-only weights, since a
+            // surface's slope does not change at a texture edge.
+            colorWeights(rgb_hr, valid, std::numeric_limits<double>::infinity(), ws.valid_links);
+            dynamicWeights(ws.valid_links, u, depth_sigma, ws.depth_only);
+            for (int round = 0; round < p.slope_rounds; ++round) {
+              smoothedSlopes(bicubic, u, ws.depth_only, ws.dynamic, p.slope_outlier_sigma_per_depth_sigma * depth_sigma,
+                             p.slope_lambda, p.slope_solver_passes, ws);
+              ws.solver.solve(bicubic, ws.dynamic, p.slope_solve_lambda, p.solver_passes, &ws.slopes, u);
+            }
           }
         }
       }
-      if (!depth_edges_lr.empty() && p.edge_median_radius > 0) {
-        cv::Mat band;
-        cv::resize(depth_edges_lr, band, hr_size, 0, 0, cv::INTER_NEAREST);
-        if (p.edge_band_radius > 0) {
-          const int side = 2 * p.edge_band_radius + 1;
-          cv::dilate(band, band, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(side, side)));
+      const int band_radius = static_cast<int>(std::lround(p.edge_band_radius_lr * f));
+      const int median_radius = static_cast<int>(std::lround(p.edge_median_radius_lr * f));
+      if (!depth_edges_lr.empty() && median_radius > 0) {
+        cv::resize(depth_edges_lr, ws.band, hr_size, 0, 0, cv::INTER_NEAREST);
+        if (band_radius > 0) {
+          const int side = 2 * band_radius + 1;
+          cv::dilate(ws.band, ws.band, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(side, side)));
         }
-        edgeBandMedian(rgb_hr, valid, band, p.edge_median_radius, p.edge_median_color_sigma, u);
+        edgeBandMedian(rgb_hr, valid, ws.band, median_radius, p.edge_median_color_sigma, u);
       }
       break;
     }

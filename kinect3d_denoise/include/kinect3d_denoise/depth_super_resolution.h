@@ -4,19 +4,20 @@
 //
 // Method (kEdgeAwareWls): a robust weighted-least-squares solve on the high-resolution grid,
 //
-//   E(u) = sum_p c_p (u_p - d_p)^2 + lambda * sum_{p~q} w_pq (u_p - u_q - g_pq)^2
+//   E(u) = sum_p (u_p - d_p)^2 + lambda * sum_{p~q} w_pq (u_p - u_q - g_pq)^2
 //
-// with d the bicubic upsampled depth, c_p = 0 on holes, and
+// with d the bicubic upsampled depth, p~q 4-neighbours, and
 //   w_pq = exp(-|I_p - I_q| / color_sigma)            static guidance: the bicubic colour image
 //        * exp(-(u_p - u_q)^2 / (2 depth_sigma^2))    dynamic guidance: the current depth estimate
-//        * (0 on links into holes)
+//        * (0 on links into holes, so holes neither give nor take depth)
 // minimised by iterative reweighting, i.e. the static/dynamic (SD) filter of
 //   B. Ham, M. Cho, J. Ponce, "Robust guided image filtering using nonconvex potentials", TPAMI 2018,
 // whose majorise-minimise steps are WLS problems, each solved with the separable fast global smoother of
 //   D. Min, S. Choi, J. Lu, B. Ham, K. Sohn, M. N. Do, "Fast global image smoothing based on weighted
 //   least squares", TIP 2014 (row and column tridiagonal solves, lambda decreasing over T passes).
-// The last solve uses a smoothed slope field g (the estimate's gradients averaged along the same
-// weights), so slanted surfaces are not flattened into terraces by the first-order prior.
+// The last solve uses a slope field g (the bicubic data's slopes averaged along depth-only weights,
+// with blurred-edge slopes rejected as outliers), so slanted surfaces are not flattened into terraces
+// by the first-order prior near borders and texture edges.
 // Finally, in a band around the clean depth edges E of the low-resolution image (thesis 4.2.3,
 // DepthEdgeExtractor), each pixel takes the colour- and distance-weighted median of the solved depths
 // around it (the weighted median of Min et al., "Depth video enhancement based on weighted mode
@@ -28,7 +29,7 @@
 // noise-adaptive depth_sigma (estimated from the input) makes it robust to the Kinect's noise
 // without tuning per unit; a WLS averages far more samples than a local filter in smooth regions,
 // which the 1.8 mm-step, sigma ~1-3 mm Kinect depth needs; and the separable solver runs in O(N),
-// about 20-30 ms per 640x480 output on one core.
+// about 30 ms per 640x480 output on one core.
 //
 // Baselines selectable by `method`: bicubic (cv::resize), joint bilateral upsampling (Kopf et al.,
 // "Joint bilateral upsampling", SIGGRAPH 2007) and the guided filter (He et al., TPAMI 2013,
@@ -40,10 +41,13 @@
 // every output depth lies within [min, max] of the valid low-resolution depths in the 3x3 window
 // around its nearest low-resolution pixel (nothing invented outside the range of valid neighbours).
 #include <string>
+#include <variant>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
 #include "kinect3d_capture/rgbd_frame.h"
+#include "kinect3d_denoise/depth_edge_extractor.h"
 
 namespace kinect3d {
 
@@ -65,17 +69,30 @@ struct DepthSuperResolutionParams {
 
   // ---- kEdgeAwareWls ----
   double lambda = 300.0;     ///< Smoothness weight of the WLS (in units of the data weight).
-  double color_sigma = 4.0;  ///< Static guidance: L2 RGB distance (0-255 levels) for weight 1/e.
+  double color_sigma = 5.0;  ///< Static guidance: L2 RGB distance (0-255 levels) for weight 1/e.
   /// Dynamic guidance sigma in depth units; 0 = depth_sigma_per_noise x the noise sigma estimated
   /// from the low-resolution depth (robust MAD of neighbour differences), so metres and grey levels
   /// need no separate setting.
   double depth_sigma = 0.0;
-  double depth_sigma_per_noise = 0.6;
-  int reweighting_iterations = 3;         ///< Majorise-minimise steps after the colour-only solve.
-  int solver_passes = 3;                  ///< T of the fast global smoother (row+column passes).
-  double slope_lambda = 1000.0;           ///< Smoothing of the slope field g; 0 = no slope term.
-  int edge_band_radius = 2;               ///< Edge band: E upsampled nearest, dilated by this (high-res px) ...
-  int edge_median_radius = 3;             ///< ... and filtered by the weighted median of this radius.
+  double depth_sigma_per_noise = 0.5;
+  int reweighting_iterations = 3;  ///< Majorise-minimise steps after the colour-only solve.
+  int solver_passes = 3;           ///< T of the fast global smoother (row+column passes).
+  double slope_lambda = 1000.0;    ///< Smoothing of the slope field g; 0 = no slope term.
+  /// lambda of the last, slope-compensated solve: larger than `lambda`, since with the slope term a
+  /// strong prior no longer flattens slanted surfaces.
+  double slope_solve_lambda = 1000.0;
+  /// Slope estimation rounds: slopes of the data smoothed, then a slope-compensated solve.
+  int slope_rounds = 1;
+  /// Data slopes that differ from the current estimate's by more than about this x depth_sigma are
+  /// outliers (a blurred edge in the bicubic data) and do not count in the slope field.
+  double slope_outlier_sigma_per_depth_sigma = 3.0;
+  int slope_solver_passes = 1;  ///< T for smoothing the slope field (a smooth field: one pass is enough).
+  /// Edge band: E upsampled nearest, dilated by this radius in low-resolution pixels (x factor,
+  /// rounded: 1 high-resolution pixel at x2, 2 at x4) ...
+  double edge_band_radius_lr = 0.5;
+  /// ... and replaced by the weighted median over this radius (low-resolution pixels, x factor: the
+  /// window must reach past the blurred part of the edge, which is about one low-resolution pixel).
+  double edge_median_radius_lr = 1.0;
   double edge_median_color_sigma = 10.0;  ///< Colour sigma (0-255 levels) of that median's weights.
 
   // ---- kJointBilateral ----
@@ -87,6 +104,21 @@ struct DepthSuperResolutionParams {
   int guided_radius = 4;      ///< High-resolution pixels.
   double guided_eps = 100.0;  ///< Regularisation, in guide (colour, 0-255 levels) units squared.
 };
+
+/// A tunable of DepthSuperResolutionParams by name: the `superres` node's parameters, the `kinect3d
+/// superres` options and the benchmark's options are all generated from this one table.
+struct SuperResolutionParamRef {
+  std::string name;
+  std::string doc;
+  std::variant<double*, int*> value;
+};
+/// Every numeric parameter of `params` (the method is a string, see toString()).
+std::vector<SuperResolutionParamRef> superResolutionParamTable(DepthSuperResolutionParams& params);
+
+/// The clean depth edges E (DepthEdgeExtractor) of a low-resolution depth image whose colour image is
+/// given at high resolution (the benchmark's and `kinect3d superres`' case): the colour is area-averaged
+/// to the depth's size first. rgb_hr may also be of the depth's size.
+cv::Mat superResolutionEdges(const cv::Mat& rgb_hr, const cv::Mat& depth_lr, const DepthEdgeParams& params);
 
 /// Super-resolves a depth image guided by the high-resolution colour image; see the file comment.
 class DepthSuperResolution {
