@@ -91,7 +91,9 @@ TEST(SimulatedBag, PlaysDriverTopicsWithTheirTypesAndTfStatic) {
     EXPECT_EQ(got.depth[i].header.frame_id, "camera_rgb_optical_frame");
     EXPECT_EQ(got.rgb[i].header.stamp, got.depth[i].header.stamp);
     EXPECT_DOUBLE_EQ(got.rgb_info[i].K[0], 525.0);
-    if (i > 0) EXPECT_NEAR((got.rgb[i].header.stamp - got.rgb[i - 1].header.stamp).toSec(), 1.0, 1e-6);
+    if (i > 0) {
+      EXPECT_NEAR((got.rgb[i].header.stamp - got.rgb[i - 1].header.stamp).toSec(), 1.0, 1e-6);
+    }
   }
   std::set<std::string> children;
   for (const auto& t : got.tf_static) {

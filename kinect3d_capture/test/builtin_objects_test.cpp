@@ -13,8 +13,10 @@ TEST(BuiltinObjects, StandOnTheirBaseFinelyTessellatedAndTextured) {
     Eigen::Vector3f lo, hi;
     m.bounds(&lo, &hi);
     EXPECT_NEAR(lo.z(), 0.0f, 1e-6) << name;
-    if (name != "mug") EXPECT_NEAR(lo.x() + hi.x(), 0.0f, 1e-3) << name;  // the handle makes the mug lopsided
-    EXPECT_LE(m.maxEdgeLength(), 0.0075f) << name;                        // 5 mm grid, its diagonals 7.1 mm
+    if (name != "mug") {  // the handle makes the mug lopsided
+      EXPECT_NEAR(lo.x() + hi.x(), 0.0f, 1e-3) << name;
+    }
+    EXPECT_LE(m.maxEdgeLength(), 0.0075f) << name;  // 5 mm grid, its diagonals 7.1 mm
     EXPECT_EQ(m.hasTexture(), name != "plain-cylinder") << name;
     EXPECT_EQ(m.plain, name == "plain-cylinder") << name;
   }
