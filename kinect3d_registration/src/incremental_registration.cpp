@@ -1,0 +1,271 @@
+#include "kinect3d_registration/incremental_registration.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include <pcl/common/transforms.h>
+#include <Eigen/Geometry>
+
+#include "kinect3d_capture/error.h"
+
+namespace kinect3d {
+
+RegistrationTarget parseRegistrationTarget(const std::string& name) {
+  if (name == "model") return RegistrationTarget::kModel;
+  if (name == "previous") return RegistrationTarget::kPrevious;
+  throw InputError("unknown registration target '" + name + "' (expected model or previous)");
+}
+
+CoarseMethod parseCoarseMethod(const std::string& name) {
+  if (name == "sift") return CoarseMethod::kSift;
+  if (name == "fpfh") return CoarseMethod::kFpfh;
+  if (name == "none") return CoarseMethod::kNone;
+  throw InputError("unknown coarse registration '" + name + "' (expected sift, fpfh or none)");
+}
+
+FineMethod parseFineMethod(const std::string& name) {
+  if (name == "icp-sift") return FineMethod::kIcpSift;
+  if (name == "icp") return FineMethod::kIcp;
+  if (name == "point-to-plane") return FineMethod::kPointToPlane;
+  throw InputError("unknown fine registration '" + name + "' (expected icp-sift, icp or point-to-plane)");
+}
+
+IcpMetric parseIcpMetric(const std::string& name) {
+  if (name == "point-to-point") return IcpMetric::kPointToPoint;
+  if (name == "point-to-plane") return IcpMetric::kPointToPlane;
+  throw InputError("unknown ICP metric '" + name + "' (expected point-to-point or point-to-plane)");
+}
+
+std::string toString(RegistrationTarget target) { return target == RegistrationTarget::kModel ? "model" : "previous"; }
+
+std::string toString(CoarseMethod method) {
+  switch (method) {
+    case CoarseMethod::kSift:
+      return "sift";
+    case CoarseMethod::kFpfh:
+      return "fpfh";
+    default:
+      return "none";
+  }
+}
+
+std::string toString(FineMethod method) {
+  switch (method) {
+    case FineMethod::kIcpSift:
+      return "icp-sift";
+    case FineMethod::kIcp:
+      return "icp";
+    default:
+      return "point-to-plane";
+  }
+}
+
+namespace {
+
+std::string format(const char* fmt, double a, double b) {
+  char buffer[128];
+  std::snprintf(buffer, sizeof(buffer), fmt, a, b);
+  return buffer;
+}
+
+Eigen::Vector3f apply(const Eigen::Matrix4d& T, const Eigen::Vector3f& p) {
+  return (T.topLeftCorner<3, 3>() * p.cast<double>() + T.topRightCorner<3, 1>()).cast<float>();
+}
+
+}  // namespace
+
+IncrementalRegistration::IncrementalRegistration(const IncrementalRegistrationParameters& parameters)
+    : parameters_(parameters),
+      builder_(parameters.cloud),
+      matcher_(parameters.sift),
+      model_(pcl::make_shared<ViewCloud>()) {}
+
+void IncrementalRegistration::reset() {
+  previous_.reset();
+  model_ = pcl::make_shared<ViewCloud>();
+  merged_ = 0;
+  turn_sum_deg_ = 0.0;
+  turn_count_ = 0;
+}
+
+void IncrementalRegistration::merge(const RegisteredViewResult& view, SiftFeatures&& features) {
+  Reference ref;
+  ref.view_id = view.view_id;
+  ref.pose = view.pose;
+  ref.features = std::move(features);
+  ref.cloud_in_object = pcl::make_shared<ViewCloud>();
+  pcl::transformPointCloudWithNormals(*view.cloud, *ref.cloud_in_object, view.pose.cast<float>());
+  ViewCloud combined = *model_;
+  combined += *ref.cloud_in_object;
+  voxelDownsample(combined, parameters_.model_voxel_size, *model_);
+  previous_ = std::move(ref);
+  ++merged_;
+}
+
+void IncrementalRegistration::addView(const RGBDFrame& frame, RegisteredViewResult& view) {
+  const auto start = std::chrono::steady_clock::now();
+  const auto& P = parameters_;
+  view = RegisteredViewResult{};
+  view.view_id = frame.view_id;
+  view.stamp = frame.stamp;
+  view.cloud = pcl::make_shared<ViewCloud>();
+  builder_.compute(frame, *view.cloud);
+  PairwiseResult& r = view.result;
+  r.source_view = frame.view_id;
+  r.target_is_model = P.target == RegistrationTarget::kModel;
+  const std::string cannot = "cannot register view " + std::to_string(frame.view_id) + ": ";
+  auto finish = [&] {
+    r.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  };
+
+  const bool want_sift = (P.coarse == CoarseMethod::kSift || P.fine == FineMethod::kIcpSift) && frame.hasColor();
+  SiftFeatures features;
+  if (want_sift) matcher_.extract(frame, features);
+
+  if (view.cloud->size() < 50) {
+    r.status = cannot + "only " + std::to_string(view.cloud->size()) + " object points (mask or depth empty)";
+    finish();
+    return;
+  }
+  if (!previous_) {
+    r.target_view = frame.view_id;
+    r.success = r.converged = true;
+    r.fitness = 1.0;
+    r.status = "ok: view " + std::to_string(frame.view_id) + " defines the object frame";
+    merge(view, std::move(features));
+    finish();
+    return;
+  }
+
+  const Reference& ref = *previous_;
+  r.target_view = ref.view_id;
+  const ViewCloud::ConstPtr target = r.target_is_model ? ViewCloud::ConstPtr(model_) : ref.cloud_in_object;
+  // Without a coarse step the guess is the previous view's pose (no motion): "ICP from identity".
+  Eigen::Matrix4d initial = ref.pose;
+
+  // SIFT matches with the previous merged view, target points moved into the object frame.
+  FeatureMatches matches;
+  if (want_sift && ref.features.size() > 0) {
+    matcher_.match(features, ref.features, matches);
+    for (auto& q : matches.target) q = apply(ref.pose, q);
+  }
+  r.sift_matches = static_cast<int>(matches.size());
+
+  std::string coarse_note;
+  bool coarse_ok = true;
+  bool run_fpfh = P.coarse == CoarseMethod::kFpfh;
+  if (P.coarse == CoarseMethod::kSift) {
+    RigidRansacResult ransac;
+    RigidRansac(P.ransac).compute(matches.source, matches.target, matches.sigma, ransac);
+    const int inliers = static_cast<int>(ransac.inliers.size());
+    const double ratio = matches.size() ? static_cast<double>(inliers) / matches.size() : 0.0;
+    if (ransac.success && inliers >= P.min_sift_inliers && ratio >= P.min_sift_inlier_ratio) {
+      initial = ransac.transform;
+      r.ransac_inliers = inliers;
+      r.coarse_method = "sift";
+    } else {
+      coarse_note = frame.hasColor() ? std::to_string(matches.size()) + " SIFT matches, " + std::to_string(inliers) +
+                                           " RANSAC inliers (need " + std::to_string(P.min_sift_inliers) + ")"
+                                     : "no colour for SIFT";
+      run_fpfh = P.fpfh_fallback;
+      coarse_ok = P.fpfh_fallback;
+    }
+  }
+  if (run_fpfh) {
+    FpfhRegistrationResult fpfh;
+    FpfhRegistration(P.fpfh).compute(*view.cloud, *target, fpfh);
+    if (fpfh.success) {
+      initial = fpfh.transform;
+      r.ransac_inliers = fpfh.inliers;
+      r.coarse_method = "fpfh";
+    } else {
+      coarse_ok = false;
+    }
+    coarse_note += (coarse_note.empty() ? "" : "; ") + fpfh.status;
+  }
+  if (!coarse_ok) {
+    r.status = cannot + coarse_note;
+    view.pose = initial;
+    finish();
+    return;
+  }
+
+  // The pairs cf: matches consistent with the coarse pose (for SIFT coarse, its RANSAC inliers).
+  std::vector<Eigen::Vector3f> pf, qf;
+  for (size_t i = 0; i < matches.size(); ++i) {
+    const double tau = std::max(P.ransac.min_threshold, P.ransac.inlier_sigmas * matches.sigma[i]);
+    if ((apply(initial, matches.source[i]) - matches.target[i]).norm() < tau) {
+      pf.push_back(matches.source[i]);
+      qf.push_back(matches.target[i]);
+    }
+  }
+
+  SiftIcpParameters icp_parameters = P.icp;
+  icp_parameters.use_feature_term = P.fine == FineMethod::kIcpSift;
+  icp_parameters.metric = P.fine == FineMethod::kIcp            ? IcpMetric::kPointToPoint
+                          : P.fine == FineMethod::kPointToPlane ? IcpMetric::kPointToPlane
+                                                                : P.icp_sift_metric;
+  SiftIcp icp(icp_parameters);
+  icp.setInputSource(view.cloud);
+  icp.setInputTarget(target);
+  icp.setFeaturePairs(pf, qf);
+  SiftIcpResult fine;
+  icp.compute(initial, fine);
+
+  view.pose = fine.transform;
+  r.transform = r.target_is_model ? fine.transform : Eigen::Matrix4d(ref.pose.inverse() * fine.transform);
+  r.icp_iterations = fine.iterations;
+  r.fitness = fine.fitness;
+  r.rmse = fine.rmse;
+  r.converged = fine.converged;
+  r.feature_pairs = fine.feature_pairs;
+  r.feature_inliers = fine.feature_inliers;
+  r.constraint_ratio = fine.constraint_ratio;
+
+  std::string failures;
+  auto fail = [&](const std::string& why) { failures += (failures.empty() ? "" : "; ") + why; };
+  if (fine.fitness < P.min_fitness) fail(format("fitness %.2f < %.2f", fine.fitness, P.min_fitness));
+  if (fine.rmse > P.max_rmse) fail(format("RMSE %.1f mm > %.1f mm", fine.rmse * 1e3, P.max_rmse * 1e3));
+  if (fine.constraint_ratio < P.min_constraint_ratio) {
+    fail(
+        format("geometry and texture leave the pose undetermined (constraint %.3f < %.3f; symmetric or "
+               "textureless object)",
+               fine.constraint_ratio, P.min_constraint_ratio));
+  }
+  const Eigen::Matrix4d relative = ref.pose.inverse() * fine.transform;
+  const double turn_deg = Eigen::AngleAxisd(Eigen::Matrix3d(relative.topLeftCorner<3, 3>())).angle() * 180.0 / M_PI;
+  const double gap = std::max<double>(1.0, static_cast<double>(frame.view_id) - ref.view_id);
+  if (turn_deg > P.max_view_rotation_deg) {
+    fail(format("the view turned %.0f deg from view %.0f, more than a scan step can (symmetric mismatch?)", turn_deg,
+                ref.view_id));
+  } else if (turn_count_ == 0 && gap > 1 && r.coarse_method == "fpfh") {
+    fail(format("geometry-only registration across %.0f views with no motion prior yet (view %.0f is the reference)",
+                gap, ref.view_id));
+  } else if (turn_count_ > 0) {
+    const double expected = gap * turn_sum_deg_ / turn_count_;
+    if (std::abs(turn_deg - expected) > std::max(P.min_turn_tolerance_deg, 0.5 * expected)) {
+      fail(format("the view turned %.0f deg where the scan so far predicts %.0f deg (symmetric mismatch?)", turn_deg,
+                  expected));
+    }
+  }
+  if (fine.feature_pairs >= P.min_sift_inliers &&
+      fine.feature_inliers < P.min_feature_inlier_fraction * fine.feature_pairs) {
+    fail(format("ICP moved away from the SIFT pairs (%.0f of %.0f kept)", fine.feature_inliers, fine.feature_pairs));
+  }
+  if (!failures.empty()) {
+    r.status = cannot + failures;
+    finish();
+    return;
+  }
+  r.success = true;
+  turn_sum_deg_ += turn_deg / gap;
+  ++turn_count_;
+  r.status = fine.converged ? "ok" : "ok (ICP stopped at the iteration limit)";
+  if (r.coarse_method == "fpfh" && P.coarse == CoarseMethod::kSift)
+    r.status += " via FPFH fallback (" + coarse_note + ")";
+  merge(view, std::move(features));
+  finish();
+}
+
+}  // namespace kinect3d

@@ -1,0 +1,158 @@
+#include "kinect3d_registration/incremental_registration.h"
+
+#include <gtest/gtest.h>
+
+#include "kinect3d_capture/error.h"
+#include "synthetic_turntable.h"
+
+using namespace kinect3d;
+using kinect3d_test::Shape;
+using kinect3d_test::TurntableScene;
+
+namespace {
+
+struct ScanOutcome {
+  std::vector<RegisteredViewResult> views;
+  std::vector<double> rotation_error_deg, translation_error_m;  ///< of each view's pose vs truth
+};
+
+ScanOutcome scan(const TurntableScene& scene, int views, double step_deg, const IncrementalRegistrationParameters& p,
+                 bool drop_colour = false, double start_deg = 0.0) {
+  IncrementalRegistration registration(p);
+  ScanOutcome out;
+  for (int k = 0; k < views; ++k) {
+    RGBDFrame frame = kinect3d_test::renderTurntableView(scene, start_deg + k * step_deg, k);
+    if (drop_colour) frame.rgb.release();
+    RegisteredViewResult v;
+    registration.addView(frame, v);
+    double deg, m;
+    const Eigen::Matrix4d truth = scene.pose(start_deg).inverse() * scene.pose(start_deg + k * step_deg);
+    kinect3d_test::poseError(v.pose, truth, scene.centre(), deg, m);
+    out.rotation_error_deg.push_back(deg);
+    out.translation_error_m.push_back(m);
+    out.views.push_back(std::move(v));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(IncrementalRegistration, FirstViewDefinesTheObjectFrame) {
+  IncrementalRegistration registration;
+  RegisteredViewResult v;
+  registration.addView(kinect3d_test::renderTurntableView(TurntableScene{}, 0.0, 0), v);
+  EXPECT_TRUE(v.result.success);
+  EXPECT_TRUE(v.pose.isIdentity());
+  EXPECT_EQ(registration.mergedViews(), 1u);
+  EXPECT_GT(registration.model().size(), 500u);
+}
+
+TEST(IncrementalRegistration, TexturedCylinderAt24DegreesRegistersEveryView) {
+  const ScanOutcome out = scan(TurntableScene{}, 6, 24.0, {});
+  for (size_t k = 1; k < out.views.size(); ++k) {
+    const auto& r = out.views[k].result;
+    EXPECT_TRUE(r.success) << r.status;
+    EXPECT_EQ(r.coarse_method, "sift");
+    EXPECT_GT(r.feature_pairs, 12);
+    EXPECT_LT(out.rotation_error_deg[k], 0.5 * k) << "view " << k;
+    EXPECT_LT(out.translation_error_m[k], 0.002 * k) << "view " << k;
+  }
+  // Pairwise errors, not just the accumulated ones.
+  for (size_t k = 2; k < out.views.size(); ++k) {
+    const Eigen::Matrix4d rel = out.views[k - 1].pose.inverse() * out.views[k].pose;
+    const TurntableScene s;
+    const Eigen::Matrix4d truth = s.pose((k - 1) * 24.0).inverse() * s.pose(k * 24.0);
+    double deg, m;
+    kinect3d_test::poseError(rel, truth, s.centre(), deg, m);
+    EXPECT_LT(deg, 0.3) << "pair " << k - 1 << "-" << k;
+  }
+}
+
+TEST(IncrementalRegistration, TexturelessCylinderIsRegisteredOrReportedFailedNeverSilentlyWrong) {
+  TurntableScene scene;
+  scene.textured = false;
+  const ScanOutcome out = scan(scene, 5, 24.0, {});
+  int failed = 0;
+  for (size_t k = 1; k < out.views.size(); ++k) {
+    const auto& r = out.views[k].result;
+    if (r.success) {
+      EXPECT_LT(out.rotation_error_deg[k], 1.0) << "view " << k << " reported success with a wrong pose: " << r.status;
+      EXPECT_LT(out.translation_error_m[k], 0.003) << "view " << k;
+    } else {
+      ++failed;
+      EXPECT_NE(r.status.find("cannot register view " + std::to_string(k)), std::string::npos) << r.status;
+    }
+  }
+  std::cout << failed << " of " << out.views.size() - 1 << " textureless cylinder views reported failed\n";
+}
+
+TEST(IncrementalRegistration, ViewsWithoutColourFallBackToFpfh) {
+  TurntableScene scene;
+  scene.shape = Shape::kBox;
+  const ScanOutcome out = scan(scene, 2, 12.0, {}, true, 30.0);
+  const auto& r = out.views[1].result;
+  EXPECT_TRUE(r.success) << r.status;
+  EXPECT_EQ(r.coarse_method, "fpfh");
+  EXPECT_NE(r.status.find("FPFH fallback (no colour for SIFT"), std::string::npos) << r.status;
+  EXPECT_LT(out.rotation_error_deg[1], 0.5);
+}
+
+TEST(IncrementalRegistration, TexturelessBoxIsRegisteredOrReportedFailedNeverSilentlyWrong) {
+  // Three faces of a box fit each other 120 or 180 degrees round: FPFH alone can pick such a pose.
+  TurntableScene scene;
+  scene.shape = Shape::kBox;
+  scene.textured = false;
+  const ScanOutcome out = scan(scene, 5, 24.0, {}, false, 30.0);
+  for (size_t k = 1; k < out.views.size(); ++k) {
+    const auto& r = out.views[k].result;
+    if (r.success) {
+      EXPECT_LT(out.rotation_error_deg[k], 1.0) << "view " << k << " reported success with a wrong pose: " << r.status;
+    } else {
+      EXPECT_NE(r.status.find("cannot register view " + std::to_string(k)), std::string::npos) << r.status;
+    }
+  }
+}
+
+TEST(IncrementalRegistration, PreviousViewTargetGivesRelativeTransforms) {
+  IncrementalRegistrationParameters p;
+  p.target = RegistrationTarget::kPrevious;
+  const TurntableScene scene;
+  const ScanOutcome out = scan(scene, 3, 24.0, p);
+  for (size_t k = 1; k < out.views.size(); ++k) {
+    const auto& r = out.views[k].result;
+    ASSERT_TRUE(r.success) << r.status;
+    EXPECT_FALSE(r.target_is_model);
+    EXPECT_EQ(r.target_view, k - 1);
+    const Eigen::Matrix4d relative = out.views[k - 1].pose.inverse() * out.views[k].pose;
+    EXPECT_LT((relative - r.transform).norm(), 1e-6);
+    EXPECT_LT(out.rotation_error_deg[k], 0.5 * k);
+  }
+}
+
+TEST(IncrementalRegistration, FailedViewIsKeptButNotMerged) {
+  IncrementalRegistrationParameters p;
+  p.fpfh_fallback = false;
+  IncrementalRegistration registration(p);
+  TurntableScene textured;
+  TurntableScene plain;
+  plain.textured = false;
+  RegisteredViewResult v0, v1;
+  registration.addView(kinect3d_test::renderTurntableView(textured, 0.0, 0), v0);
+  const size_t model_points = registration.model().size();
+  registration.addView(kinect3d_test::renderTurntableView(plain, 24.0, 1), v1);  // texture vanished
+  EXPECT_FALSE(v1.result.success);
+  EXPECT_NE(v1.result.status.find("cannot register view 1"), std::string::npos) << v1.result.status;
+  EXPECT_EQ(registration.mergedViews(), 1u);
+  EXPECT_EQ(registration.model().size(), model_points);
+  ASSERT_TRUE(v1.cloud);
+  EXPECT_GT(v1.cloud->size(), 500u);
+}
+
+TEST(IncrementalRegistration, OptionNamesParseAndBadOnesThrow) {
+  EXPECT_EQ(parseRegistrationTarget("previous"), RegistrationTarget::kPrevious);
+  EXPECT_EQ(parseCoarseMethod("fpfh"), CoarseMethod::kFpfh);
+  EXPECT_EQ(parseFineMethod("point-to-plane"), FineMethod::kPointToPlane);
+  EXPECT_EQ(parseIcpMetric("point-to-point"), IcpMetric::kPointToPoint);
+  EXPECT_EQ(toString(parseFineMethod("icp-sift")), "icp-sift");
+  EXPECT_THROW(parseCoarseMethod("orb"), InputError);
+}
