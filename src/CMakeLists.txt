@@ -23,10 +23,12 @@ add_executable(kinect3d_cli
   cli/bench_denoise_command.cpp
   # registration stage
   # modeling stage
+  cli/reconstruct_command.cpp
 )
 set_target_properties(kinect3d_cli PROPERTIES OUTPUT_NAME kinect3d)
 target_link_libraries(kinect3d_cli kinect3d_ros kinect3d_capture ${Boost_PROGRAM_OPTIONS_LIBRARY} ${catkin_LIBRARIES})
 target_link_libraries(kinect3d_cli kinect3d_denoise)  # denoise stage
+target_link_libraries(kinect3d_cli kinect3d_modeling)  # modeling stage
 
 # ---- nodes: one per stage ---------------------------------------------------------------------
 # capture stage

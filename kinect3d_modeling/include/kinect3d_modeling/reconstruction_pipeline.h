@@ -1,0 +1,69 @@
+#pragma once
+// The per-view chain of the whole method in one process (what `kinect3d reconstruct` runs): green-screen
+// segmentation (3.2.1) -> depth denoising (ch. 4) -> depth super-resolution (ch. 5) -> incremental
+// pairwise registration (3.2.2). The nodes run the same stage libraries one per process; this class
+// only sequences them and keeps per-stage timings, so both give the same model for the same options.
+#include <map>
+#include <string>
+#include <vector>
+
+#include "kinect3d_capture/green_screen_segmenter.h"
+#include "kinect3d_capture/rgbd_frame.h"
+#include "kinect3d_denoise/depth_denoiser.h"
+#include "kinect3d_denoise/depth_super_resolution.h"
+#include "kinect3d_registration/incremental_registration.h"
+
+namespace kinect3d {
+
+enum class SegmentationMode {
+  kAuto,  ///< Segment views that carry no mask; keep the masks that came with the data.
+  kOn,    ///< Always segment (replacing any mask).
+  kOff,   ///< Never segment: use the data's mask if any, else the whole image.
+};
+/// "auto", "on", "off"; throws InputError naming the value.
+SegmentationMode parseSegmentationMode(const std::string& name);
+
+struct ReconstructionPipelineParameters {
+  SegmentationMode segmentation = SegmentationMode::kAuto;
+  GreenScreenSegmenter::Parameters segmenter;
+  DepthDenoiserParams denoiser;  ///< method kNone skips the stage
+  /// superres.factor 1 skips the stage (the default here: the thesis' baseline), 2 or 4 upsample.
+  DepthSuperResolutionParams superres = [] {
+    DepthSuperResolutionParams p;
+    p.factor = 1;
+    return p;
+  }();
+  IncrementalRegistrationParameters registration;
+};
+
+/// What happened to one view.
+struct ViewOutcome {
+  uint32_t view_id = 0;
+  bool registered = false;   ///< Merged into the model.
+  std::string status;        ///< "ok", or what failed (segmentation, registration).
+  RegisteredViewResult registration;
+  std::map<std::string, double> milliseconds;  ///< per stage
+};
+
+class ReconstructionPipeline {
+ public:
+  explicit ReconstructionPipeline(const ReconstructionPipelineParameters& parameters);
+  const ReconstructionPipelineParameters& parameters() const { return parameters_; }
+
+  /// Runs one view through every stage. Never throws for a bad view: the failure is reported in
+  /// `outcome` (the view is kept out of the model) and the scan goes on.
+  void addView(const RGBDFrame& frame, ViewOutcome& outcome);
+
+  const IncrementalRegistration& registration() const { return registration_; }
+  const std::vector<ViewOutcome>& outcomes() const { return outcomes_; }
+
+ private:
+  ReconstructionPipelineParameters parameters_;
+  GreenScreenSegmenter segmenter_;
+  DepthDenoiser denoiser_;
+  DepthSuperResolution superres_;
+  IncrementalRegistration registration_;
+  std::vector<ViewOutcome> outcomes_;
+};
+
+}  // namespace kinect3d

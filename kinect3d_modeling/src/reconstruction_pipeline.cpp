@@ -1,0 +1,86 @@
+#include "kinect3d_modeling/reconstruction_pipeline.h"
+
+#include <chrono>
+
+#include "kinect3d_capture/error.h"
+
+namespace kinect3d {
+namespace {
+
+double millisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+SegmentationMode parseSegmentationMode(const std::string& name) {
+  if (name == "auto") return SegmentationMode::kAuto;
+  if (name == "on") return SegmentationMode::kOn;
+  if (name == "off") return SegmentationMode::kOff;
+  throw InputError("segmentation mode '" + name + "' is not one of auto, on, off");
+}
+
+ReconstructionPipeline::ReconstructionPipeline(const ReconstructionPipelineParameters& parameters)
+    : parameters_(parameters),
+      segmenter_(parameters.segmenter),
+      denoiser_(parameters.denoiser),
+      superres_(parameters.superres),
+      registration_(parameters.registration) {}
+
+void ReconstructionPipeline::addView(const RGBDFrame& input, ViewOutcome& outcome) {
+  outcome = ViewOutcome();
+  outcome.view_id = input.view_id;
+  RGBDFrame frame = input;
+  try {
+    frame.validate("view " + std::to_string(input.view_id));
+
+    const bool segment = parameters_.segmentation == SegmentationMode::kOn ||
+                         (parameters_.segmentation == SegmentationMode::kAuto && !frame.hasMask());
+    if (segment) {
+      auto start = std::chrono::steady_clock::now();
+      RGBDFrame segmented;
+      const SegmentationResult result = segmenter_.compute(frame, segmented);
+      outcome.milliseconds["segmentation"] = millisecondsSince(start);
+      if (!result.ok()) {
+        // Registering the whole scene (screen and turntable included) would give a wrong model; keep the
+        // view out of it and say why.
+        outcome.status = "segmentation failed: " + result.message;
+        outcomes_.push_back(outcome);
+        return;
+      }
+      frame = std::move(segmented);
+    }
+
+    if (parameters_.denoiser.method != DenoiseMethod::kNone) {
+      auto start = std::chrono::steady_clock::now();
+      RGBDFrame denoised;
+      denoiser_.compute(frame, denoised);
+      frame = std::move(denoised);
+      outcome.milliseconds["denoise"] = millisecondsSince(start);
+    }
+
+    if (parameters_.superres.factor > 1) {
+      auto start = std::chrono::steady_clock::now();
+      cv::Mat edges;
+      if (frame.hasColor() && parameters_.superres.method == SuperResolutionMethod::kEdgeAwareWls) {
+        edges = superResolutionEdges(frame.rgb, frame.depth, parameters_.denoiser.edges);
+      }
+      RGBDFrame upsampled;
+      superres_.compute(frame, edges, upsampled);
+      frame = std::move(upsampled);
+      outcome.milliseconds["superres"] = millisecondsSince(start);
+    }
+
+    auto start = std::chrono::steady_clock::now();
+    registration_.addView(frame, outcome.registration);
+    outcome.milliseconds["registration"] = millisecondsSince(start);
+    outcome.registered = outcome.registration.result.success;
+    outcome.status = outcome.registration.result.status;
+  } catch (const InputError& e) {
+    outcome.registered = false;
+    outcome.status = e.what();
+  }
+  outcomes_.push_back(outcome);
+}
+
+}  // namespace kinect3d

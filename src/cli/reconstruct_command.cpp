@@ -1,0 +1,219 @@
+// kinect3d reconstruct INPUT --out DIR: the whole method in one process over a views folder, TUM folder
+// or bag — segmentation, denoising, super-resolution, registration, fusion, MLS, meshing — writing
+// model.ply (coloured mesh), model_cloud.ply, poses.txt and report.json, and, where the input has
+// ground truth, the pose and surface errors.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+#include <pcl/io/obj_io.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+
+#include "cli/command.h"
+#include "kinect3d_capture/error.h"
+#include "kinect3d_capture/triangle_mesh.h"
+#include "kinect3d_capture/views_folder.h"
+#include "kinect3d_modeling/model_builder.h"
+#include "kinect3d_modeling/model_evaluation.h"
+#include "kinect3d_modeling/reconstruction_pipeline.h"
+#include "ros/bag_frame_source.h"
+
+namespace fs = std::filesystem;
+
+namespace kinect3d::cli {
+namespace {
+
+double rotationErrorDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  const double c = std::clamp(((a.transpose() * b).trace() - 1.0) / 2.0, -1.0, 1.0);
+  return std::acos(c) * 180.0 / M_PI;
+}
+
+int runReconstruct(int argc, char** argv) {
+  std::string input, out, segmentation, denoise_method, superres_method, target, coarse, fine, formats, reference;
+  int superres_factor = 1, every = 1;
+  size_t max_views = 0;
+  po::options_description options("reconstruct options");
+  options.add_options()("input", po::value(&input)->required(), "views folder, TUM RGB-D folder or .bag")(
+      "out", po::value(&out)->required(), "output folder")(
+      "segmentation", po::value(&segmentation)->default_value("auto"),
+      "green-screen segmentation: auto (views without a mask), on, off")(
+      "denoise-method", po::value(&denoise_method)->default_value("trilateral"),
+      "depth denoising: trilateral (thesis ch. 4), jbf, guided, bicubic, median, none")(
+      "superres-factor", po::value(&superres_factor)->default_value(1), "depth super-resolution: 1 (off), 2, 4")(
+      "superres-method", po::value(&superres_method)->default_value("edge"), "edge, bicubic, jbu, guided")(
+      "target", po::value(&target)->default_value("model"), "register each view against the model or the previous view")(
+      "coarse", po::value(&coarse)->default_value("sift"), "coarse registration: sift, fpfh, none")(
+      "fine", po::value(&fine)->default_value("icp-sift"), "fine registration: icp-sift, icp, point-to-plane")(
+      "views", po::value(&max_views)->default_value(0), "use at most this many views (0 = all)")(
+      "every", po::value(&every)->default_value(1), "use every k-th frame of the input")(
+      "formats", po::value(&formats)->default_value("ply"), "mesh formats, comma-separated: ply, obj, pcd")(
+      "reference", po::value(&reference)->default_value(""),
+      "reference surface (PLY/OBJ, object frame, metres) to evaluate against; default: the views folder's reference.ply");
+  po::positional_options_description pos;
+  pos.add("input", 1);
+  po::variables_map vm;
+  if (!parseOptions(argc, argv, "reconstruct INPUT --out DIR [options]", options, pos, &vm)) return 0;
+  if (superres_factor != 1 && superres_factor != 2 && superres_factor != 4) {
+    throw InputError("--superres-factor must be 1, 2 or 4 (got " + std::to_string(superres_factor) + ")");
+  }
+  if (every < 1) throw InputError("--every must be >= 1");
+
+  ReconstructionPipelineParameters params;
+  params.segmentation = parseSegmentationMode(segmentation);
+  params.denoiser.method = denoiseMethodFromString(denoise_method);
+  params.superres.factor = superres_factor;
+  params.superres.method = superResolutionMethodFromString(superres_method);
+  params.registration.target = parseRegistrationTarget(target);
+  params.registration.coarse = parseCoarseMethod(coarse);
+  params.registration.fine = parseFineMethod(fine);
+
+  std::unique_ptr<FrameSource> source =
+      isBagPath(input) ? std::unique_ptr<FrameSource>(std::make_unique<BagFrameSource>(input)) : openFrameFolder(input);
+  fs::create_directories(out);
+  std::printf("reconstructing %s (%s, %zu frames) -> %s\n", source->path().c_str(), source->kind().c_str(),
+              source->size(), out.c_str());
+
+  ReconstructionPipeline pipeline(params);
+  std::vector<StampedPose> poses;
+  std::vector<ModelViewInput> model_views;
+  nlohmann::json views_json = nlohmann::json::array();
+  std::optional<Eigen::Isometry3d> gt0;
+  std::vector<double> rot_errors, trans_errors;
+  size_t used = 0;
+  for (size_t i = 0; i < source->size(); i += every) {
+    if (max_views > 0 && used >= max_views) break;
+    RGBDFrame frame;
+    try {
+      frame = source->read(i);
+    } catch (const InputError& e) {
+      std::fprintf(stderr, "warning: frame %zu skipped: %s\n", i, e.what());
+      views_json.push_back({{"frame", i}, {"registered", false}, {"status", e.what()}});
+      continue;
+    }
+    frame.view_id = static_cast<uint32_t>(used++);
+    ViewOutcome outcome;
+    pipeline.addView(frame, outcome);
+    const PairwiseResult& r = outcome.registration.result;
+    nlohmann::json v = {{"frame", i},
+                        {"view", outcome.view_id},
+                        {"registered", outcome.registered},
+                        {"status", outcome.status},
+                        {"sift_matches", r.sift_matches},
+                        {"ransac_inliers", r.ransac_inliers},
+                        {"coarse_method", r.coarse_method},
+                        {"icp_iterations", r.icp_iterations},
+                        {"fitness", r.fitness},
+                        {"rmse", r.rmse},
+                        {"milliseconds", outcome.milliseconds}};
+    const auto gt = source->groundTruth(i);
+    if (gt && !gt0) gt0 = *gt;
+    if (outcome.registered) {
+      StampedPose p;
+      p.stamp = frame.stamp;
+      p.pose = Eigen::Isometry3d(outcome.registration.pose);
+      poses.push_back(p);
+      model_views.push_back({outcome.registration.cloud, outcome.registration.pose});
+      if (gt && gt0) {
+        // Ground truth relative to the first used view, which is our `object` frame.
+        const Eigen::Isometry3d expected = gt0->inverse() * *gt;
+        const double rot = rotationErrorDeg(expected.rotation(), p.pose.rotation());
+        const double trans = 1000.0 * (expected.translation() - p.pose.translation()).norm();
+        v["rotation_error_deg"] = rot;
+        v["translation_error_mm"] = trans;
+        rot_errors.push_back(rot);
+        trans_errors.push_back(trans);
+      }
+    }
+    std::printf("  view %3u: %-10s %s\n", outcome.view_id, outcome.registered ? "registered" : "NOT MERGED",
+                outcome.status.c_str());
+    views_json.push_back(v);
+  }
+  const size_t registered = model_views.size();
+  std::printf("registered %zu of %zu views\n", registered, used);
+  nlohmann::json report = {{"input", source->path()},
+                           {"kind", source->kind()},
+                           {"options",
+                            {{"segmentation", segmentation},
+                             {"denoise_method", denoise_method},
+                             {"superres_factor", superres_factor},
+                             {"superres_method", superres_method},
+                             {"target", target},
+                             {"coarse", coarse},
+                             {"fine", fine},
+                             {"every", every}}},
+                           {"views", views_json},
+                           {"views_used", used},
+                           {"views_registered", registered}};
+  writeTumTrajectory((fs::path(out) / "poses.txt").string(), poses, "kinect3d reconstruct: view -> object");
+
+  if (registered > 0) {
+    BuiltModel model;
+    ModelBuilder().compute(model_views, model);
+    const std::string cloud_path = (fs::path(out) / "model_cloud.ply").string();
+    pcl::io::savePLYFileBinary(cloud_path, *model.smoothed);
+    std::vector<std::string> written = {cloud_path};
+    std::stringstream list(formats);
+    for (std::string f; std::getline(list, f, ',');) {
+      const std::string path = (fs::path(out) / ("model." + f)).string();
+      int rc = 0;
+      if (f == "ply") {
+        rc = pcl::io::savePLYFileBinary(path, model.mesh);
+      } else if (f == "obj") {
+        rc = pcl::io::saveOBJFile(path, model.mesh);
+      } else if (f == "pcd") {
+        rc = pcl::io::savePCDFileBinary(path, *model.smoothed);
+      } else {
+        throw InputError("--formats: unknown format '" + f + "' (ply, obj, pcd)");
+      }
+      if (rc != 0) throw InputError(path + ": cannot write");
+      written.push_back(path);
+    }
+    std::printf("model: %zu fused points, %zu after MLS, %zu triangles\n", model.fused->size(), model.smoothed->size(),
+                model.triangles());
+    report["model"] = {{"fused_points", model.fused->size()},
+                       {"points", model.smoothed->size()},
+                       {"triangles", model.triangles()},
+                       {"files", written}};
+    if (reference.empty()) {
+      if (const auto* views = dynamic_cast<const ViewsFolder*>(source.get())) reference = views->referencePath();
+    }
+    if (!reference.empty()) {
+      ModelEvaluation e;
+      ModelEvaluator().compute(*model.smoothed, loadMesh(reference), e);
+      std::printf("against %s: RMSE %.3f mm (eq. 3.7), median %.3f mm, 95%% %.3f mm, completeness %.1f %%\n",
+                  reference.c_str(), e.rmse_mm, e.median_mm, e.p95_mm, 100.0 * e.completeness);
+      report["evaluation"] = {{"reference", reference}, {"rmse_mm", e.rmse_mm},   {"mean_mm", e.mean_mm},
+                              {"median_mm", e.median_mm}, {"p95_mm", e.p95_mm}, {"completeness", e.completeness}};
+    }
+    for (const auto& p : written) std::printf("wrote %s\n", p.c_str());
+  } else {
+    std::fprintf(stderr, "warning: no view was registered; no model written\n");
+  }
+  if (!rot_errors.empty()) {
+    auto median = [](std::vector<double> v) {
+      std::sort(v.begin(), v.end());
+      return v[v.size() / 2];
+    };
+    std::printf("pose error vs ground truth: median %.3f deg / %.3f mm, last view %.3f deg / %.3f mm\n",
+                median(rot_errors), median(trans_errors), rot_errors.back(), trans_errors.back());
+    report["pose_error"] = {{"median_rotation_deg", median(rot_errors)},
+                            {"median_translation_mm", median(trans_errors)},
+                            {"last_rotation_deg", rot_errors.back()},
+                            {"last_translation_mm", trans_errors.back()}};
+  }
+  const std::string report_path = (fs::path(out) / "report.json").string();
+  std::ofstream(report_path) << report.dump(2) << "\n";
+  std::printf("wrote %s/poses.txt and %s\n", out.c_str(), report_path.c_str());
+  return registered > 0 ? 0 : 1;
+}
+
+}  // namespace
+
+KINECT3D_COMMAND("reconstruct", "the whole pipeline on a views folder, TUM folder or bag: a coloured mesh",
+                 runReconstruct);
+
+}  // namespace kinect3d::cli
