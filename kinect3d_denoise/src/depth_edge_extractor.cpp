@@ -95,15 +95,21 @@ void DepthEdgeExtractor::compute(const cv::Mat& rgb, const cv::Mat& depth_m, Dep
       if (n >= p.plane_min_valid_fraction * win.area()) break;
     }
     if (n < 3) continue;
-    // Eq. 4.3 by its normal equations, in coordinates centred on the edge pixel.
+    // Eq. 4.3 by its normal equations, in coordinates centred on the edge pixel. Windows larger
+    // than the initial h are sampled on a grid of about h0 x h0 pixels: the fit and the variance
+    // of Eq. 4.5 are statistics of the window, which the sample estimates, and the cost per false
+    // edge stays that of the initial window (large holes grow h to 61 and more).
+    const int stride = std::max(1, win.width / p.plane_window);
     double sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, syy = 0, sxz = 0, syz = 0;
-    for (int v = win.y; v < win.y + win.height; ++v) {
+    n = 0;
+    for (int v = win.y; v < win.y + win.height; v += stride) {
       const float* z = depth_m.ptr<float>(v);
       const uint8_t* hole = holes.ptr<uint8_t>(v);
       const double y = v - e.y;
-      for (int u = win.x; u < win.x + win.width; ++u) {
+      for (int u = win.x; u < win.x + win.width; u += stride) {
         if (hole[u]) continue;
         const double x = u - e.x, zz = z[u];
+        n += 1;
         sx += x;
         sy += y;
         sz += zz;
@@ -125,12 +131,13 @@ void DepthEdgeExtractor::compute(const cv::Mat& rgb, const cv::Mat& depth_m, Dep
     }
     const double ca = coeffs[0] / step, cb = coeffs[1] / step, cc = coeffs[2] / step;
     const double norm = std::sqrt(ca * ca + cb * cb + 1.0);  // Eq. 4.4
+    if (n < 3) continue;
     double sum = 0, sum_sq = 0;
-    for (int v = win.y; v < win.y + win.height; ++v) {
+    for (int v = win.y; v < win.y + win.height; v += stride) {
       const float* z = depth_m.ptr<float>(v);
       const uint8_t* hole = holes.ptr<uint8_t>(v);
       const double dy = v - e.y;
-      for (int u = win.x; u < win.x + win.width; ++u) {
+      for (int u = win.x; u < win.x + win.width; u += stride) {
         if (hole[u]) continue;
         const double gamma = std::abs(z[u] / step - ca * (u - e.x) - cb * dy - cc) / norm;
         sum += gamma;

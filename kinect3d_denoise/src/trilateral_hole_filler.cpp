@@ -189,20 +189,20 @@ void TrilateralHoleFiller::compute(const cv::Mat& rgb, const cv::Mat& depth_m, c
         queue.push(known_fraction(u, v, radius[i]), i, ++stamp[i]);
         continue;
       }
-      // Eq. 4.8. When no known pixel of the window is on p's side of the edges and of similar colour
-      // (k_p = 0), the window grows as Algorithm 4.1 grows it for too few known pixels; at the
-      // largest window the colour kernel is dropped (same side, any colour), and a pixel with
-      // nothing on its side waits for a neighbour (deferred).
+      // Eq. 4.8. With no known pixel of similar colour in the window, keep the edge kernel and drop
+      // f_i (growing the window for colour instead costs up to five sweeps per pixel and measured no
+      // better); with nothing on p's side of the edges, grow the window as Algorithm 4.1 does for too
+      // few known pixels, and at the largest window wait for a neighbour (deferred).
       float value = 0.f;
-      if (!kernel.weightedMean(filled, u, v, r, TrilateralTerms::kAll, &value)) {
+      if (!kernel.weightedMean(filled, u, v, r, TrilateralTerms::kAll, &value) &&
+          !kernel.weightedMean(filled, u, v, r, TrilateralTerms::kNoColor, &value)) {
         if (r < r_max) {
           radius[i] = static_cast<uint8_t>(std::min(r_max, r + r_step));
           queue.push(known_fraction(u, v, radius[i]), i, ++stamp[i]);
           continue;
         }
-        if (!kernel.weightedMean(filled, u, v, r, TrilateralTerms::kNoColor, &value) &&
-            (phase == 0 || (!kernel.weightedMean(filled, u, v, r, TrilateralTerms::kColorOnly, &value) &&
-                            !kernel.weightedMean(filled, u, v, r, TrilateralTerms::kSpatialOnly, &value)))) {
+        if (phase == 0 || (!kernel.weightedMean(filled, u, v, r, TrilateralTerms::kColorOnly, &value) &&
+                           !kernel.weightedMean(filled, u, v, r, TrilateralTerms::kSpatialOnly, &value))) {
           state[i] = kDeferred;
           continue;
         }

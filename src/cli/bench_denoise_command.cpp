@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -29,19 +30,34 @@ using Clock = std::chrono::steady_clock;
 
 struct Row {
   std::string scene, method;
-  double mae = NAN, mae_boundary = NAN, ssim = NAN, ms = NAN;
+  double mae = NAN, mae_boundary = NAN, ssim = NAN, ms = NAN, cpu_ms = NAN;
   int holes = 0, boundary_holes = 0;
 };
 
-double millisecondsOf(const std::function<void()>& f, int repeat) {
-  std::vector<double> times;
+double threadCpuMilliseconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
+struct Timing {
+  double wall_ms = NAN;  ///< median wall-clock time
+  double cpu_ms = NAN;   ///< median CPU time of this thread: with --threads 1 all the work, and
+                         ///< unaffected by other processes sharing the machine's cores
+};
+
+Timing timeOf(const std::function<void()>& f, int repeat) {
+  std::vector<double> wall, cpu;
   for (int i = 0; i < std::max(1, repeat); ++i) {
     const auto t0 = Clock::now();
+    const double c0 = threadCpuMilliseconds();
     f();
-    times.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    cpu.push_back(threadCpuMilliseconds() - c0);
+    wall.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
   }
-  std::sort(times.begin(), times.end());
-  return times[times.size() / 2];  // median
+  std::sort(wall.begin(), wall.end());
+  std::sort(cpu.begin(), cpu.end());
+  return {wall[wall.size() / 2], cpu[cpu.size() / 2]};
 }
 
 std::string jsonNumber(double x) {
@@ -96,7 +112,7 @@ int runBenchDenoise(int argc, char** argv) {
   std::vector<Row> rows;
   std::printf("Hole filling on Kinect-style degraded Middlebury (seed %llu, %d thread(s)); MAE in grey levels\n",
               static_cast<unsigned long long>(seed), threads);
-  std::printf("%-9s %-11s %8s %10s %7s %9s\n", "scene", "method", "MAE", "MAE_ob", "SSIM", "ms");
+  std::printf("%-9s %-11s %8s %10s %7s %9s %9s\n", "scene", "method", "MAE", "MAE_ob", "SSIM", "ms", "cpu ms");
   for (const std::string& scene : scenes) {
     const std::string gt_path = data + "/" + scene + "_gt.png", color_path = data + "/" + scene + "_color.png";
     const cv::Mat truth = depthToMetres(readSingleChannelImage(gt_path), gt_path);  // grey levels as they are
@@ -131,14 +147,16 @@ int runBenchDenoise(int argc, char** argv) {
       Row row;
       row.scene = scene;
       row.method = toString(method);
-      row.ms = millisecondsOf([&] { DepthDenoiser(params).compute(rgb, degraded, cv::Mat(), recovered); }, 1);
+      const Timing t = timeOf([&] { DepthDenoiser(params).compute(rgb, degraded, cv::Mat(), recovered); }, 1);
+      row.ms = t.wall_ms;
+      row.cpu_ms = t.cpu_ms;
       row.mae = holeMeanAbsoluteError(recovered, truth, degraded, cv::Mat(), &row.holes);
       row.mae_boundary =
           holeMeanAbsoluteError(recovered, truth, degraded, edge_result.boundary_holes_dilated, &row.boundary_holes);
       row.ssim = structuralSimilarity(recovered, truth, 255.0);
       if (!dump.empty()) writeImage(dump + "/" + scene + "_" + row.method + ".png", grey(recovered));
-      std::printf("%-9s %-11s %8.3f %10.3f %7.4f %9.1f\n", scene.c_str(), row.method.c_str(), row.mae, row.mae_boundary,
-                  row.ssim, row.ms);
+      std::printf("%-9s %-11s %8.3f %10.3f %7.4f %9.1f %9.1f\n", scene.c_str(), row.method.c_str(), row.mae,
+                  row.mae_boundary, row.ssim, row.ms, row.cpu_ms);
       std::fflush(stdout);
       rows.push_back(row);
     }
@@ -188,7 +206,7 @@ int runBenchDenoise(int argc, char** argv) {
       if (!prefixes.empty()) kinect = prefixes.front();
     }
   }
-  std::map<std::string, double> kinect_ms;
+  std::map<std::string, Timing> kinect_ms;
   if (!kinect.empty()) {
     const cv::Mat depth = depthToMetres(readSingleChannelImage(kinect + "_depth.tiff"), kinect + "_depth.tiff");
     const cv::Mat rgb = readColorImage(kinect + "_rgb.tiff");
@@ -199,12 +217,13 @@ int runBenchDenoise(int argc, char** argv) {
       DepthDenoiserParams params;
       params.method = method;
       cv::Mat out;
-      kinect_ms[toString(method)] =
-          millisecondsOf([&] { DepthDenoiser(params).compute(rgb, depth, cv::Mat(), out); }, repeat);
-      std::printf("  %-11s %8.1f ms\n", toString(method).c_str(), kinect_ms[toString(method)]);
+      const Timing t = timeOf([&] { DepthDenoiser(params).compute(rgb, depth, cv::Mat(), out); }, repeat);
+      kinect_ms[toString(method)] = t;
+      std::printf("  %-11s %8.1f ms wall %8.1f ms cpu\n", toString(method).c_str(), t.wall_ms, t.cpu_ms);
     }
-    std::printf("  trilateral / guided: %.2f   (target: trilateral <= 33 ms)\n",
-                kinect_ms["trilateral"] / kinect_ms["guided"]);
+    std::printf("  trilateral / guided: %.2f wall, %.2f cpu   (target: trilateral <= 33 ms)\n",
+                kinect_ms["trilateral"].wall_ms / kinect_ms["guided"].wall_ms,
+                kinect_ms["trilateral"].cpu_ms / kinect_ms["guided"].cpu_ms);
   }
 
   if (!json.empty()) {
@@ -220,8 +239,9 @@ int runBenchDenoise(int argc, char** argv) {
       const Row& r = rows[i];
       out << "    {\"scene\": \"" << r.scene << "\", \"method\": \"" << r.method << "\", \"mae\": " << jsonNumber(r.mae)
           << ", \"mae_boundary\": " << jsonNumber(r.mae_boundary) << ", \"ssim\": " << jsonNumber(r.ssim)
-          << ", \"ms\": " << jsonNumber(r.ms) << ", \"hole_pixels\": " << r.holes
-          << ", \"boundary_hole_pixels\": " << r.boundary_holes << "}" << (i + 1 < rows.size() ? "," : "") << "\n";
+          << ", \"ms\": " << jsonNumber(r.ms) << ", \"cpu_ms\": " << jsonNumber(r.cpu_ms)
+          << ", \"hole_pixels\": " << r.holes << ", \"boundary_hole_pixels\": " << r.boundary_holes << "}"
+          << (i + 1 < rows.size() ? "," : "") << "\n";
     }
     out << "  ],\n  \"gain_vs_best_baseline_percent\": {";
     size_t k = 0;
@@ -230,10 +250,13 @@ int runBenchDenoise(int argc, char** argv) {
           << ", \"mae_boundary\": " << jsonNumber(g.second) << "}";
     out << "},\n  \"kinect_frame\": \"" << kinect << "\",\n  \"kinect_ms\": {";
     k = 0;
-    for (const auto& [m, ms] : kinect_ms) out << (k++ ? ", " : "") << "\"" << m << "\": " << jsonNumber(ms);
+    for (const auto& [m, t] : kinect_ms)
+      out << (k++ ? ", " : "") << "\"" << m << "\": {\"wall\": " << jsonNumber(t.wall_ms)
+          << ", \"cpu\": " << jsonNumber(t.cpu_ms) << "}";
     out << "}";
-    if (kinect_ms.count("guided"))
-      out << ",\n  \"kinect_trilateral_over_guided\": " << jsonNumber(kinect_ms["trilateral"] / kinect_ms["guided"]);
+    if (kinect_ms.count("guided") && kinect_ms.count("trilateral"))
+      out << ",\n  \"kinect_trilateral_over_guided_cpu\": "
+          << jsonNumber(kinect_ms["trilateral"].cpu_ms / kinect_ms["guided"].cpu_ms);
     out << "\n}\n";
     std::printf("wrote %s\n", json.c_str());
   }

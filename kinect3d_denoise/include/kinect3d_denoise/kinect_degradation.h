@@ -30,7 +30,11 @@ struct KinectDegradationParams {
   double blobs_per_megapixel = 30.0;   ///< Irregular hole blobs (unions of 3 discs) in flat areas ...
   int min_blob_radius_px = 2;          ///< ... of disc radii in this range.
   int max_blob_radius_px = 7;
-  double noise_sigma = 1.0;        ///< Additive Gaussian noise on valid pixels (depth units).
+  /// Additive Gaussian noise on valid pixels (depth units), before quantisation: 0.25 grey levels
+  /// moves ~5% of the pixels by one level. Mild on purpose: the thesis' plane test (t = 0.09 of
+  /// Eq. 4.5, in grey levels squared) assumes flat areas flat to within quantisation, as in Yang et
+  /// al.'s set; with sigma >~ 0.4 every hole's rim fails the plane test and J' covers every hole.
+  double noise_sigma = 0.25;
   double quantisation_step = 1.0;  ///< Output rounded to multiples of this (1 = grey levels; 0 = none).
 };
 
