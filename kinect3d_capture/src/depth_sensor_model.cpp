@@ -123,7 +123,8 @@ void DepthSensorModel::measure(const RenderedImage& ideal, uint64_t seed, cv::Ma
 }
 
 // Kinect v1 (structured light), in order: lateral edge noise, projector shadows, range limits,
-// drop-outs (grazing, dark, next to depth jumps), axial noise and disparity quantisation.
+// drop-outs (grazing, dark, next to depth jumps), axial noise and disparity quantisation, and the
+// registration border.
 void DepthSensorModel::measureKinect1(const RenderedImage& ideal, uint64_t seed, cv::Mat* depth_m) const {
   const DepthSensorParams& p = params_;
   const int W = ideal.depth.cols, H = ideal.depth.rows;
@@ -219,6 +220,12 @@ void DepthSensorModel::measureKinect1(const RenderedImage& ideal, uint64_t seed,
       out = static_cast<float>(1.0 / (k * p.disparity_step));
     }
   }
+  const int left = std::clamp(p.registration_border_left, 0, W), right = std::clamp(p.registration_border_right, 0, W);
+  const int top = std::clamp(p.registration_border_top, 0, H), bottom = std::clamp(p.registration_border_bottom, 0, H);
+  depth_m->colRange(0, left).setTo(kNaN);
+  depth_m->colRange(W - right, W).setTo(kNaN);
+  depth_m->rowRange(0, top).setTo(kNaN);
+  depth_m->rowRange(H - bottom, H).setTo(kNaN);
 }
 
 // Kinect v2 (time of flight): flying pixels at depth edges (a pixel integrates light from both

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "kinect3d_capture/error.h"
+#include "kinect3d_capture/rgbd_frame.h"
 
 namespace {
 
@@ -50,7 +51,7 @@ TEST(DepthSensorModel, Kinect1_ErrorStdFollowsSigmaOfZIncludingQuantisation) {
         ++n;
       }
     }
-    ASSERT_GT(n, depth.total() * 0.99) << "a plain wall should have almost no holes";
+    ASSERT_GT(n, depth.total() * 0.90) << "a plain wall has holes only in the registration border";
     const double mean = sum / n, std_dev = std::sqrt(sum_sq / n - mean * mean);
     EXPECT_NEAR(std_dev / kinect3d::kinect1AxialSigma(z), 1.0, 0.1) << "z = " << z;
     EXPECT_LT(std::abs(mean), 0.1 * kinect3d::kinect1AxialSigma(z)) << "z = " << z;
@@ -96,6 +97,23 @@ TEST(DepthSensorModel, Kinect1_ShadowWidthFollowsTheProjectorBaseline) {
     EXPECT_NEAR(width, expected, 1.5) << "row " << v;
     EXPECT_FALSE(std::isnan(depth.at<float>(v, right + 1))) << "no shadow on the projector's side";
   }
+}
+
+TEST(DepthSensorModel, Kinect1_RegistrationBorderHasNoDepth) {
+  const auto k = kinect3d::sensorIntrinsics(DepthSensorType::kKinect1);
+  const DepthSensorParams p;
+  const DepthSensorModel model(DepthSensorType::kKinect1, k, p);
+  cv::Mat depth, rgb;
+  model.measure(wall(k, 1.0f), 4, &depth, &rgb);
+  const int W = k.width, H = k.height;
+  EXPECT_EQ(nanFraction(depth, cv::Rect(W - p.registration_border_right, 0, p.registration_border_right, H)), 1.0);
+  EXPECT_EQ(nanFraction(depth, cv::Rect(0, 0, W, p.registration_border_top)), 1.0);
+  EXPECT_EQ(nanFraction(depth, cv::Rect(0, H - p.registration_border_bottom, W, p.registration_border_bottom)), 1.0);
+  const cv::Rect inside(p.registration_border_left, p.registration_border_top,
+                        W - p.registration_border_left - p.registration_border_right,
+                        H - p.registration_border_top - p.registration_border_bottom);
+  EXPECT_LT(nanFraction(depth, inside), 0.001);
+  EXPECT_NEAR(kinect3d::holeFraction(depth), 1.0 - inside.area() / static_cast<double>(W * H), 0.001);
 }
 
 TEST(DepthSensorModel, DropOutsOnDarkAndGrazingSurfacesOnly) {

@@ -179,12 +179,12 @@ TEST(TurntableSimulator, Kinect1_NoiseStdMatchesModelAndHoleFractionAt0_8m) {
             << object_holes * 100 << "%)\n";
   EXPECT_NEAR(std_dev / model, 1.0, 0.3);
   EXPECT_LT(std::abs(mean), 0.3 * model) << "noise should be unbiased";
-  // Hole fraction of the object (inside the ground-truth mask): shadows cast on it, drop-outs at its
-  // edges and grazing faces. The whole-image figure mostly measures how much of the frame the
-  // backdrop's shadow band covers and is reported above.
+  // Whole image (registration border, shadows, drop-outs) and the object alone (shadows cast on it,
+  // drop-outs at its edges and grazing faces).
+  EXPECT_GE(holes, 0.02);
+  EXPECT_LE(holes, 0.15);
   EXPECT_GE(object_holes, 0.02);
   EXPECT_LE(object_holes, 0.15);
-  EXPECT_GT(holes, 0.0);
 }
 
 TEST(TurntableSimulator, Kinect1_ShadowsFallOnTheSideAwayFromTheProjector) {

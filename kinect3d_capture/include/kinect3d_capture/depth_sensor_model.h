@@ -43,6 +43,14 @@ struct DepthSensorParams {
   double shadow_tolerance = 0.005;
   double kinect1_min_range = 0.4;
   double kinect1_max_range = 4.0;
+  /// Registration border (pixels): OpenNI's depth-to-colour registration leaves no depth where the IR
+  /// camera does not see the colour camera's image. Measured on the real Kinect v1 frames of
+  /// ../shared/data/kinect_frames/pcl_grabber: 32 columns at the right, 15 rows at the top, 6 at the
+  /// bottom (about 9 % of the image).
+  int registration_border_left = 0;
+  int registration_border_right = 32;
+  int registration_border_top = 15;
+  int registration_border_bottom = 6;
   // --- Kinect v2 (time of flight) ------------------------------------------------------------------
   /// sigma(z) = a + b z + c z^2 (mm, z in m) + kinect2_sigma_angle * z^1.5 * theta^2 / (pi/2 - theta)^2
   /// (Fankhauser et al. 2015).
