@@ -1,5 +1,5 @@
 # Shared by the scripts: paths and the build. Sourced, not run.
-KINECT3D_REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+KINECT3D_REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd -P)"
 # The catkin workspace sits beside the clone (not inside it: its src/kinect3d links back to the clone, and a
 # workspace inside the package would make `roslaunch kinect3d x.launch` find every file twice).
 # When the clone already sits in a workspace's src/ (~/catkin_ws/src/kinect3d), that workspace is used.
