@@ -38,7 +38,7 @@ generate_dynamic_reconfigure_options(cfg/Denoise.cfg)
 
 catkin_package(
   INCLUDE_DIRS ${KINECT3D_EXPORTED_INCLUDES}
-  LIBRARIES kinect3d_capture
+  LIBRARIES kinect3d_capture kinect3d_denoise kinect3d_registration kinect3d_modeling
   CATKIN_DEPENDS message_runtime roscpp sensor_msgs geometry_msgs std_msgs
 )
 
