@@ -24,33 +24,41 @@ class BucketQueue {
   void push(double fraction, int index, uint32_t stamp) {
     const int b = std::clamp(static_cast<int>(fraction * (kBuckets - 1) + 0.5), 0, kBuckets - 1);
     buckets_[b].push_back({index, stamp});
-    top_ = std::max(top_, b);
+    occupied_[b >> 6] |= uint64_t(1) << (b & 63);
   }
   bool pop(int* index, uint32_t* stamp) {
-    while (top_ >= 0) {
-      auto& bucket = buckets_[top_];
-      size_t& head = heads_[top_];
-      if (head < bucket.size()) {
-        *index = bucket[head].index;
-        *stamp = bucket[head].stamp;
-        ++head;
-        return true;
+    // The highest non-empty bucket from a bitmap of occupied buckets: pops alternate between
+    // high and low fractions, and walking down empty buckets one by one dominated the filler.
+    for (int w = kWords - 1; w >= 0; --w) {
+      while (occupied_[w]) {
+        const int b = w * 64 + 63 - __builtin_clzll(occupied_[w]);
+        auto& bucket = buckets_[b];
+        size_t& head = heads_[b];
+        if (head < bucket.size()) {
+          *index = bucket[head].index;
+          *stamp = bucket[head].stamp;
+          if (++head == bucket.size()) {
+            bucket.clear();
+            head = 0;
+            occupied_[w] &= ~(uint64_t(1) << (b & 63));
+          }
+          return true;
+        }
+        occupied_[w] &= ~(uint64_t(1) << (b & 63));
       }
-      bucket.clear();
-      head = 0;
-      --top_;
     }
     return false;
   }
 
  private:
+  static constexpr int kWords = kBuckets / 64;
   struct Entry {
     int index;
     uint32_t stamp;
   };
   std::vector<std::vector<Entry>> buckets_;
   std::vector<size_t> heads_;
-  int top_ = -1;
+  uint64_t occupied_[kWords] = {};
 };
 
 /// The known (valid or filled) mask as one bit per pixel, so the known count of a window row is a

@@ -27,7 +27,7 @@ fill_window: 7                # initial n of Algorithm 4.1, grown by 2 ...
 fill_max_window: 15           # ... up to this ...
 fill_min_known_fraction: 0.8  # ... until this fraction of the window is known
 denoise_valid: true           # also denoise valid pixels in homogeneous regions (edge-aware, 4.4)
-denoise_window: 5             # window of that denoising
+denoise_window: 3             # window of that denoising
 # baselines
 median_window: 5
 jbf_diameter: 9

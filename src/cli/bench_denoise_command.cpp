@@ -15,6 +15,7 @@
 #include <opencv2/core.hpp>
 
 #include "cli/bench.h"
+#include "cli/denoise_options.h"
 #include "kinect3d_capture/depth_conversion.h"
 #include "kinect3d_capture/error.h"
 #include "kinect3d_capture/image_io.h"
@@ -41,23 +42,16 @@ double threadCpuMilliseconds() {
 }
 
 struct Timing {
-  double wall_ms = NAN;  ///< median wall-clock time
-  double cpu_ms = NAN;   ///< median CPU time of this thread: with --threads 1 all the work, and
+  double wall_ms = NAN;  ///< wall-clock time
+  double cpu_ms = NAN;   ///< CPU time of this thread: with --threads 1 all the work, and
                          ///< unaffected by other processes sharing the machine's cores
 };
 
-Timing timeOf(const std::function<void()>& f, int repeat) {
-  std::vector<double> wall, cpu;
-  for (int i = 0; i < std::max(1, repeat); ++i) {
-    const auto t0 = Clock::now();
-    const double c0 = threadCpuMilliseconds();
-    f();
-    cpu.push_back(threadCpuMilliseconds() - c0);
-    wall.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-  }
-  std::sort(wall.begin(), wall.end());
-  std::sort(cpu.begin(), cpu.end());
-  return {wall[wall.size() / 2], cpu[cpu.size() / 2]};
+Timing timeOf(const std::function<void()>& f) {
+  const auto t0 = Clock::now();
+  const double c0 = threadCpuMilliseconds();
+  f();
+  return {std::chrono::duration<double, std::milli>(Clock::now() - t0).count(), threadCpuMilliseconds() - c0};
 }
 
 std::string jsonNumber(double x) {
@@ -74,6 +68,8 @@ int runBenchDenoise(int argc, char** argv) {
   uint64_t seed = 1;
   int threads = 1, repeat = 3;
   KinectDegradationParams deg;
+  DepthDenoiserParams base;  // every method's settings (--method is ignored: all methods run)
+  std::string unused_method;
   options.add_options()("data", po::value(&data)->required(), "folder with <scene>_gt.png and <scene>_color.png")(
       "scenes", po::value(&scenes_arg)->default_value("art,book,dolls,laundry,moebius,reindeer"), "comma-separated")(
       "seed", po::value(&seed)->default_value(1), "degradation seed")("json", po::value(&json),
@@ -83,7 +79,7 @@ int runBenchDenoise(int argc, char** argv) {
       "a real 640x480 Kinect frame to time, as PREFIX (PREFIX_rgb.tiff + PREFIX_depth.tiff, 16-bit mm) "
       "(default: the first pcl_grabber frame next to --data)")("threads", po::value(&threads)->default_value(1),
                                                                "OpenCV threads (1 = one core, the target's setting)")(
-      "repeat", po::value(&repeat)->default_value(3), "timing repetitions on the Kinect frame (median)")(
+      "repeat", po::value(&repeat)->default_value(10), "timing repetitions on the Kinect frame (fastest counts)")(
       "noise-sigma", po::value(&deg.noise_sigma)->default_value(deg.noise_sigma),
       "degradation: Gaussian noise (grey levels)")(
       "shadow-px-per-unit", po::value(&deg.shadow_px_per_unit)->default_value(deg.shadow_px_per_unit),
@@ -95,6 +91,9 @@ int runBenchDenoise(int argc, char** argv) {
       "degradation: hole blobs in flat areas")("edge-band-dropout",
                                                po::value(&deg.edge_band_dropout)->default_value(deg.edge_band_dropout),
                                                "degradation: drop-out probability at discontinuities");
+  po::options_description method_options("method parameters (as for kinect3d denoise and the denoise node)");
+  addDenoiseOptions(method_options, base, unused_method);
+  options.add(method_options);
   po::positional_options_description pos;
   po::variables_map vm;
   if (!parseOptions(argc, argv, "bench denoise --data DIR [--seed S] [--json OUT]", options, pos, &vm)) return 0;
@@ -120,7 +119,7 @@ int runBenchDenoise(int argc, char** argv) {
     if (rgb.size() != truth.size()) throw InputError(color_path + ": size differs from " + gt_path);
     cv::Mat degraded;
     KinectDegradation(deg).compute(truth, degraded);
-    DepthDenoiserParams params;
+    DepthDenoiserParams params = base;
     params.edges.depth_units = DepthUnits::kQuantisationSteps;
     // J' of Eq. 4.13, from the degraded input (4.2.3), the same mask for every method.
     DepthEdgeResult edge_result;
@@ -147,7 +146,7 @@ int runBenchDenoise(int argc, char** argv) {
       Row row;
       row.scene = scene;
       row.method = toString(method);
-      const Timing t = timeOf([&] { DepthDenoiser(params).compute(rgb, degraded, cv::Mat(), recovered); }, 1);
+      const Timing t = timeOf([&] { DepthDenoiser(params).compute(rgb, degraded, cv::Mat(), recovered); });
       row.ms = t.wall_ms;
       row.cpu_ms = t.cpu_ms;
       row.mae = holeMeanAbsoluteError(recovered, truth, degraded, cv::Mat(), &row.holes);
@@ -210,15 +209,28 @@ int runBenchDenoise(int argc, char** argv) {
   if (!kinect.empty()) {
     const cv::Mat depth = depthToMetres(readSingleChannelImage(kinect + "_depth.tiff"), kinect + "_depth.tiff");
     const cv::Mat rgb = readColorImage(kinect + "_rgb.tiff");
-    std::printf("\nKinect frame %s (%dx%d, %.1f %% holes), ms per frame (median of %d), %d thread(s):\n",
-                fs::path(kinect).filename().c_str(), depth.cols, depth.rows, 100.0 * holeFraction(depth), repeat,
-                threads);
+    std::printf(
+        "\nKinect frame %s (%dx%d, %.1f %% holes), ms per frame (fastest of %d, methods interleaved), %d thread(s):\n",
+        fs::path(kinect).filename().c_str(), depth.cols, depth.rows, 100.0 * holeFraction(depth), repeat, threads);
+    // Methods interleaved, fastest of --repeat runs each: on a shared machine the load changes
+    // from second to second, and the minimum is the run least disturbed by it.
+    for (int rep = 0; rep < std::max(1, repeat); ++rep) {
+      for (DenoiseMethod method : methods) {
+        DepthDenoiserParams params = base;
+        params.method = method;
+        cv::Mat out;
+        const Timing t = timeOf([&] { DepthDenoiser(params).compute(rgb, depth, cv::Mat(), out); });
+        auto it = kinect_ms.find(toString(method));
+        if (it == kinect_ms.end()) {
+          kinect_ms[toString(method)] = t;
+        } else {
+          it->second.wall_ms = std::min(it->second.wall_ms, t.wall_ms);
+          it->second.cpu_ms = std::min(it->second.cpu_ms, t.cpu_ms);
+        }
+      }
+    }
     for (DenoiseMethod method : methods) {
-      DepthDenoiserParams params;
-      params.method = method;
-      cv::Mat out;
-      const Timing t = timeOf([&] { DepthDenoiser(params).compute(rgb, depth, cv::Mat(), out); }, repeat);
-      kinect_ms[toString(method)] = t;
+      const Timing& t = kinect_ms[toString(method)];
       std::printf("  %-11s %8.1f ms wall %8.1f ms cpu\n", toString(method).c_str(), t.wall_ms, t.cpu_ms);
     }
     std::printf("  trilateral / guided: %.2f wall, %.2f cpu   (target: trilateral <= 33 ms)\n",

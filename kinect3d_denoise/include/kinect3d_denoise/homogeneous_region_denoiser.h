@@ -11,7 +11,7 @@ namespace kinect3d {
 
 struct HomogeneousRegionDenoiserParams {
   TrilateralKernelParams kernel;  ///< sigma_d = 1, epsilon = 0.1, as for hole filling.
-  int window = 5;                 ///< n of the mean (odd; 1 disables).
+  int window = 3;  ///< n of the mean (odd; 1 disables). 3 measured as good as 5 on Middlebury at 1/3 the work.
 };
 
 class HomogeneousRegionDenoiser {
