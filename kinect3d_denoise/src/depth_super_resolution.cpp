@@ -75,6 +75,26 @@ void colorWeights(const cv::Mat& rgb, const cv::Mat& valid, double sigma, LinkWe
   w.transposeHorizontal();
 }
 
+/// 1 on links between valid pixels, 0 on links that touch a hole.
+void validLinks(const cv::Mat& valid, LinkWeights& w) {
+  w.horizontal.create(valid.size(), CV_32F);
+  w.vertical.create(valid.size(), CV_32F);
+  w.horizontal.setTo(0.f);
+  w.vertical.setTo(0.f);
+  for (int y = 0; y < valid.rows; ++y) {
+    const uchar* v = valid.ptr<uchar>(y);
+    const uchar* v_next = valid.ptr<uchar>(std::min(y + 1, valid.rows - 1));
+    float* wh = w.horizontal.ptr<float>(y);
+    float* wv = w.vertical.ptr<float>(y);
+    for (int x = 0; x < valid.cols; ++x) {
+      if (!v[x]) continue;
+      if (x + 1 < valid.cols && v[x + 1]) wh[x] = 1.f;
+      if (y + 1 < valid.rows && v_next[x]) wv[x] = 1.f;
+    }
+  }
+  w.transposeHorizontal();
+}
+
 /// Dynamic guidance (Ham et al. 2018: the Welsch penalty's weight on the current estimate u): the
 /// static weights times exp(-(u_p - u_q)^2 / (2 sigma^2)).
 void dynamicWeights(const LinkWeights& color, const cv::Mat& u, double sigma, LinkWeights& w) {
@@ -115,17 +135,20 @@ float passLambda(double lambda, int t, int passes) {
 class WlsSolver {
  public:
   /// argmin_u sum (u - data)^2 + lambda sum w_pq (u_p - u_q - g_pq)^2, g = slope (null = 0).
-  void solve(const cv::Mat& data, const LinkWeights& w, double lambda, int passes, const LinkWeights* slope,
-             cv::Mat& u) {
+  void solve(const cv::Mat& data, const LinkWeights& w, double lambda, int passes, const LinkWeights* slope, cv::Mat& u,
+             const cv::Mat* conf = nullptr) {
     data.copyTo(u);
+    if (conf) cv::transpose(*conf, conf_t_);
     for (int t = 0; t < passes; ++t) {
       const float lt = passLambda(lambda, t, passes);
       cv::transpose(u, u_t_);
+      if (conf) cv::multiply(u_t_, conf_t_, u_t_);
       if (slope) addSlopeFlux(w.horizontal_t, slope->horizontal_t, lt, u_t_);
-      solveColumns(w.horizontal_t, lt, u_t_, nullptr);
+      solveColumns(w.horizontal_t, lt, u_t_, nullptr, conf ? &conf_t_ : nullptr);
       cv::transpose(u_t_, u);
+      if (conf) cv::multiply(u, *conf, u);
       if (slope) addSlopeFlux(w.vertical, slope->vertical, lt, u);
-      solveColumns(w.vertical, lt, u, nullptr);
+      solveColumns(w.vertical, lt, u, nullptr, conf);
     }
   }
 
@@ -165,52 +188,61 @@ class WlsSolver {
     }
   }
 
-  /// Column systems for one or two right-hand sides sharing the matrix (b2 may be null), swept row by
-  /// row so the inner loop runs along memory; wv(y, x) links (y, x) and (y + 1, x).
-  void solveColumns(const cv::Mat& wv, float lambda, cv::Mat& b1, cv::Mat* b2) {
-    const int rows = b1.rows, cols = b1.cols;
-    c_prime_.create(rows, cols, CV_32F);
-    zeros_.assign(cols, 0.f);  // the row above the first: no link, no coefficient, no value
-    for (int y = 0; y < rows; ++y) {
-      const float* __restrict w_up = y ? wv.ptr<float>(y - 1) : zeros_.data();
-      const float* __restrict w_down = y + 1 < rows ? wv.ptr<float>(y) : zeros_.data();
-      const float* __restrict cp_up = y ? c_prime_.ptr<float>(y - 1) : zeros_.data();
-      float* __restrict cp = c_prime_.ptr<float>(y);
-      float* __restrict x1 = b1.ptr<float>(y);
-      const float* __restrict x1_up = y ? b1.ptr<float>(y - 1) : zeros_.data();
-      float* __restrict x2 = b2 ? b2->ptr<float>(y) : nullptr;
-      const float* __restrict x2_up = b2 ? (y ? b2->ptr<float>(y - 1) : zeros_.data()) : nullptr;
-      for (int x = 0; x < cols; ++x) {
-        const float a = -lambda * w_up[x];
-        const float c = -lambda * w_down[x];
-        const float inv = 1.f / (1.f - a - c - a * cp_up[x]);
-        cp[x] = c * inv;
-        x1[x] = (x1[x] - a * x1_up[x]) * inv;
+  /// Forward elimination of one row of column systems (a free function so that the restrict-qualified
+  /// arguments let the compiler vectorise it). cp = null: only the right-hand side.
+  static void eliminateRow(int n, float lambda, const float* __restrict w_up, const float* __restrict w_down,
+                           const float* __restrict dg, const float* __restrict cp_up, float* __restrict cp,
+                           const float* __restrict x_up, float* __restrict x) {
+    if (cp) {
+      for (int i = 0; i < n; ++i) {
+        const float a = -lambda * w_up[i];
+        const float c = -lambda * w_down[i];
+        const float inv = 1.f / (dg[i] - a - c - a * cp_up[i]);
+        cp[i] = c * inv;
+        x[i] = (x[i] - a * x_up[i]) * inv;
       }
-      if (x2) {
-        for (int x = 0; x < cols; ++x) {
-          const float a = -lambda * w_up[x];
-          const float c = -lambda * w_down[x];
-          const float inv = 1.f / (1.f - a - c - a * cp_up[x]);
-          x2[x] = (x2[x] - a * x2_up[x]) * inv;
-        }
-      }
-    }
-    for (int y = rows - 2; y >= 0; --y) {
-      const float* __restrict cp = c_prime_.ptr<float>(y);
-      float* __restrict x1 = b1.ptr<float>(y);
-      const float* __restrict x1_down = b1.ptr<float>(y + 1);
-      for (int x = 0; x < cols; ++x) x1[x] -= cp[x] * x1_down[x];
-      if (b2) {
-        float* __restrict x2 = b2->ptr<float>(y);
-        const float* __restrict x2_down = b2->ptr<float>(y + 1);
-        for (int x = 0; x < cols; ++x) x2[x] -= cp[x] * x2_down[x];
+    } else {
+      for (int i = 0; i < n; ++i) {
+        const float a = -lambda * w_up[i];
+        const float c = -lambda * w_down[i];
+        x[i] = (x[i] - a * x_up[i]) / (dg[i] - a - c - a * cp_up[i]);
       }
     }
   }
 
-  cv::Mat u_t_, c_prime_, num_, den_, den_t_;
-  std::vector<float> zeros_;
+  /// Back substitution of one row: x -= cp * x_down.
+  static void substituteRow(int n, const float* __restrict cp, const float* __restrict x_down, float* __restrict x) {
+    for (int i = 0; i < n; ++i) x[i] -= cp[i] * x_down[i];
+  }
+
+  /// Column systems for one or two right-hand sides sharing the matrix (b2 may be null), swept row by
+  /// row so the inner loop runs along memory; wv(y, x) links (y, x) and (y + 1, x).
+  void solveColumns(const cv::Mat& wv, float lambda, cv::Mat& b1, cv::Mat* b2, const cv::Mat* diag = nullptr) {
+    const int rows = b1.rows, cols = b1.cols;
+    c_prime_.create(rows, cols, CV_32F);
+    zeros_.assign(cols, 0.f);  // the row above the first: no link, no coefficient, no value
+    ones_.assign(cols, 1.f);
+    for (int y = 0; y < rows; ++y) {
+      const float* dg = diag ? diag->ptr<float>(y) : ones_.data();
+      const float* w_up = y ? wv.ptr<float>(y - 1) : zeros_.data();
+      const float* w_down = y + 1 < rows ? wv.ptr<float>(y) : zeros_.data();
+      const float* cp_up = y ? c_prime_.ptr<float>(y - 1) : zeros_.data();
+      float* cp = c_prime_.ptr<float>(y);
+      float* x1 = b1.ptr<float>(y);
+      const float* x1_up = y ? b1.ptr<float>(y - 1) : zeros_.data();
+      float* x2 = b2 ? b2->ptr<float>(y) : nullptr;
+      const float* x2_up = b2 ? (y ? b2->ptr<float>(y - 1) : zeros_.data()) : nullptr;
+      eliminateRow(cols, lambda, w_up, w_down, dg, cp_up, cp, x1_up, x1);
+      if (x2) eliminateRow(cols, lambda, w_up, w_down, dg, cp_up, nullptr, x2_up, x2);
+    }
+    for (int y = rows - 2; y >= 0; --y) {
+      substituteRow(cols, c_prime_.ptr<float>(y), b1.ptr<float>(y + 1), b1.ptr<float>(y));
+      if (b2) substituteRow(cols, c_prime_.ptr<float>(y), b2->ptr<float>(y + 1), b2->ptr<float>(y));
+    }
+  }
+
+  cv::Mat u_t_, c_prime_, num_, den_, den_t_, conf_t_;
+  std::vector<float> zeros_, ones_;
 };
 
 /// Everything the edge-aware solve allocates, kept per thread between calls (see WlsSolver).
@@ -218,7 +250,7 @@ struct EdgeAwareWorkspace {
   WlsSolver solver;
   LinkWeights color, dynamic, slopes;
   LinkWeights valid_links, depth_only;
-  cv::Mat slope_conf, band, source_slope[2], u_slope[2];
+  cv::Mat slope_conf, band, conf, source_slope[2], u_slope[2];
 };
 
 /// Differences along the links: horizontal(y, x) = m(y, x+1) - m(y, x), vertical likewise; 0 at the end.
@@ -291,9 +323,11 @@ double estimateNoiseSigma(const cv::Mat& depth, const cv::Mat& valid) {
   return std::sqrt(sum_sq / std::max<size_t>(n, 1) / 2.0);
 }
 
-/// Colour- and distance-weighted median of u over a (2r+1)^2 window at each band pixel.
+/// Colour- and distance-weighted median of u over a (2r+1)^2 window at each band pixel. Windows whose
+/// depths span less than min_jump hold no depth edge (a false edge of the noise, or a flat stretch of a
+/// true one): there the median would only re-pick a smoothed value, so they are skipped.
 void edgeBandMedian(const cv::Mat& rgb, const cv::Mat& valid, const cv::Mat& band, int radius, double color_sigma,
-                    cv::Mat& u) {
+                    double min_jump, cv::Mat& u) {
   const auto& table = expTable();
   const float k_color = static_cast<float>(1.0 / (2.0 * color_sigma * color_sigma));
   const int side = 2 * radius + 1;
@@ -307,32 +341,39 @@ void edgeBandMedian(const cv::Mat& rgb, const cv::Mat& valid, const cv::Mat& ban
   samples.reserve(side * side);
   for (int y = 0; y < u.rows; ++y) {
     const uchar* b = band.ptr<uchar>(y);
+    const uchar* v = valid.ptr<uchar>(y);
+    const auto* c_centre = rgb.ptr<cv::Vec3b>(y);
     for (int x = 0; x < u.cols; ++x) {
-      if (!b[x] || !valid.at<uchar>(y, x)) continue;
-      const cv::Vec3b c = rgb.at<cv::Vec3b>(y, x);
+      if (!b[x] || !v[x]) continue;
+      const cv::Vec3b c = c_centre[x];
       samples.clear();
-      float total = 0.f;
+      float total = 0.f, lo = std::numeric_limits<float>::infinity(), hi = -lo;
       for (int dy = -radius; dy <= radius; ++dy) {
         const int yy = y + dy;
         if (yy < 0 || yy >= u.rows) continue;
         const auto* c_row = rgb.ptr<cv::Vec3b>(yy);
         const float* s_row = source.ptr<float>(yy);
         const uchar* v_row = valid.ptr<uchar>(yy);
+        const float* w_row = &spatial[(dy + radius) * side + radius];
         for (int dx = -radius; dx <= radius; ++dx) {
           const int xx = x + dx;
           if (xx < 0 || xx >= u.cols || !v_row[xx]) continue;
-          const float d = colorDistance(c, c_row[xx]);
-          const float w = spatial[(dy + radius) * side + dx + radius] * expNeg(table, d * d * k_color);
-          samples.emplace_back(s_row[xx], w);
+          const int d0 = c[0] - c_row[xx][0], d1 = c[1] - c_row[xx][1], d2 = c[2] - c_row[xx][2];
+          const float w = w_row[dx] * expNeg(table, static_cast<float>(d0 * d0 + d1 * d1 + d2 * d2) * k_color);
+          const float z = s_row[xx];
+          samples.emplace_back(z, w);
           total += w;
+          lo = std::min(lo, z);
+          hi = std::max(hi, z);
         }
       }
+      if (hi - lo < min_jump || samples.empty()) continue;
       std::sort(samples.begin(), samples.end());
       float acc = 0.f;
-      for (const auto& s : samples) {
-        acc += s.second;
+      for (const auto& sample : samples) {
+        acc += sample.second;
         if (acc >= 0.5f * total) {
-          u.at<float>(y, x) = s.first;
+          u.at<float>(y, x) = sample.first;
           break;
         }
       }
@@ -449,6 +490,11 @@ std::vector<SuperResolutionParamRef> superResolutionParamTable(DepthSuperResolut
       {"edge_band_radius_lr", "edge: depth-edge band radius, low-resolution px", &p.edge_band_radius_lr},
       {"edge_median_radius_lr", "edge: weighted-median radius in the band, low-resolution px",
        &p.edge_median_radius_lr},
+      {"edge_min_jump_per_noise", "edge: band only where the low-res 3x3 depth range exceeds this x noise sigma",
+       &p.edge_min_jump_per_noise},
+      {"edge_data_weight", "edge: weight of the bicubic data inside the band (1 = as elsewhere)", &p.edge_data_weight},
+      {"edge_median_min_jump_per_depth_sigma", "edge: band windows spanning less than this x depth_sigma are skipped",
+       &p.edge_median_min_jump_per_depth_sigma},
       {"edge_median_color_sigma", "edge: colour sigma (0-255) of the weighted median", &p.edge_median_color_sigma},
       {"jbu_radius", "jbu: window radius, low-resolution px", &p.jbu_radius},
       {"jbu_spatial_sigma", "jbu: spatial sigma, low-resolution px", &p.jbu_spatial_sigma},
@@ -502,6 +548,16 @@ void DepthSuperResolution::compute(const cv::Mat& rgb_hr, const cv::Mat& depth_l
   cv::Mat bicubic;
   cv::resize(filled, bicubic, hr_size, 0, 0, cv::INTER_CUBIC);
 
+  // Range of the valid low-resolution neighbours (3x3 around the nearest sample), holes as +-inf.
+  cv::Mat lo = depth_lr.clone(), hi = depth_lr.clone();
+  lo.setTo(std::numeric_limits<float>::infinity(), valid_lr == 0);
+  hi.setTo(-std::numeric_limits<float>::infinity(), valid_lr == 0);
+  cv::erode(lo, lo, cv::Mat());
+  cv::dilate(hi, hi, cv::Mat());
+  cv::Mat lo_lr = lo, hi_lr = hi;
+  cv::resize(lo_lr, lo, hr_size, 0, 0, cv::INTER_NEAREST);
+  cv::resize(hi_lr, hi, hr_size, 0, 0, cv::INTER_NEAREST);
+
   cv::Mat u;
   switch (p.method) {
     case SuperResolutionMethod::kBicubic:
@@ -515,50 +571,60 @@ void DepthSuperResolution::compute(const cv::Mat& rgb_hr, const cv::Mat& depth_l
       break;
     case SuperResolutionMethod::kEdgeAwareWls: {
       thread_local EdgeAwareWorkspace ws;
+      const double noise_sigma = estimateNoiseSigma(depth_lr, valid_lr);
       double depth_sigma = p.depth_sigma;
-      if (depth_sigma <= 0.0) depth_sigma = p.depth_sigma_per_noise * estimateNoiseSigma(depth_lr, valid_lr);
-      colorWeights(rgb_hr, valid, p.color_sigma, ws.color);
-      ws.solver.solve(bicubic, ws.color, p.lambda, p.solver_passes, nullptr, u);
-      if (depth_sigma > 0.0) {
-        for (int it = 0; it < p.reweighting_iterations; ++it) {
-          dynamicWeights(ws.color, u, depth_sigma, ws.dynamic);
-          ws.solver.solve(bicubic, ws.dynamic, p.lambda, p.solver_passes, nullptr, u);
-          if (it + 1 == p.reweighting_iterations && p.slope_lambda > 0.0) {
-            // Slopes from the bicubic data, not from u: u is flattened near borders and texture edges
-            // by the first-order prior, the data is not. Smoothed along depth-only weights, since a
-            // surface's slope does not change at a texture edge.
-            colorWeights(rgb_hr, valid, std::numeric_limits<double>::infinity(), ws.valid_links);
-            dynamicWeights(ws.valid_links, u, depth_sigma, ws.depth_only);
-            for (int round = 0; round < p.slope_rounds; ++round) {
-              smoothedSlopes(bicubic, u, ws.depth_only, ws.dynamic, p.slope_outlier_sigma_per_depth_sigma * depth_sigma,
-                             p.slope_lambda, p.slope_solver_passes, ws);
-              ws.solver.solve(bicubic, ws.dynamic, p.slope_solve_lambda, p.solver_passes, &ws.slopes, u);
-            }
-          }
-        }
-      }
+      if (depth_sigma <= 0.0) depth_sigma = p.depth_sigma_per_noise * noise_sigma;
       const int band_radius = static_cast<int>(std::lround(p.edge_band_radius_lr * f));
       const int median_radius = static_cast<int>(std::lround(p.edge_median_radius_lr * f));
-      if (!depth_edges_lr.empty() && median_radius > 0) {
+      const bool have_band = !depth_edges_lr.empty();
+      if (have_band) {
         cv::resize(depth_edges_lr, ws.band, hr_size, 0, 0, cv::INTER_NEAREST);
         if (band_radius > 0) {
           const int side = 2 * band_radius + 1;
           cv::dilate(ws.band, ws.band, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(side, side)));
         }
-        edgeBandMedian(rgb_hr, valid, ws.band, median_radius, p.edge_median_color_sigma, u);
+        // Only where the low-resolution depths around span a real discontinuity: the edge extractor's
+        // thresholds are relative, so on a surface without edges it returns noise edges.
+        const cv::Mat span = (hi - lo) > p.edge_min_jump_per_noise * noise_sigma;
+        ws.band &= span;
+      }
+      // In the band the bicubic data interpolates across the edge: it weighs less, so the band is
+      // filled along the weights from the sides the colour says it belongs to.
+      const cv::Mat* conf = nullptr;
+      if (have_band && p.edge_data_weight < 1.0) {
+        ws.conf.create(hr_size, CV_32F);
+        ws.conf.setTo(1.f);
+        ws.conf.setTo(std::max(p.edge_data_weight, 1e-3), ws.band);
+        conf = &ws.conf;
+      }
+      colorWeights(rgb_hr, valid, p.color_sigma, ws.color);
+      ws.solver.solve(bicubic, ws.color, p.lambda, p.solver_passes, nullptr, u, conf);
+      if (depth_sigma > 0.0) {
+        for (int it = 0; it < p.reweighting_iterations; ++it) {
+          dynamicWeights(ws.color, u, depth_sigma, ws.dynamic);
+          ws.solver.solve(bicubic, ws.dynamic, p.lambda, p.solver_passes, nullptr, u, conf);
+          if (it + 1 == p.reweighting_iterations && p.slope_lambda > 0.0) {
+            // Slopes from the bicubic data, not from u: u is flattened near borders and texture edges
+            // by the first-order prior, the data is not. Smoothed along depth-only weights, since a
+            // surface's slope does not change at a texture edge.
+            validLinks(valid, ws.valid_links);
+            dynamicWeights(ws.valid_links, u, depth_sigma, ws.depth_only);
+            for (int round = 0; round < p.slope_rounds; ++round) {
+              smoothedSlopes(bicubic, u, ws.depth_only, ws.dynamic, p.slope_outlier_sigma_per_depth_sigma * depth_sigma,
+                             p.slope_lambda, p.slope_solver_passes, ws);
+              ws.solver.solve(bicubic, ws.dynamic, p.slope_solve_lambda, p.solver_passes, &ws.slopes, u, conf);
+            }
+          }
+        }
+      }
+      if (have_band && median_radius > 0) {
+        edgeBandMedian(rgb_hr, valid, ws.band, median_radius, p.edge_median_color_sigma,
+                       p.edge_median_min_jump_per_depth_sigma * depth_sigma, u);
       }
       break;
     }
   }
 
-  // Range of the valid low-resolution neighbours (3x3 around the nearest sample), holes as +-inf.
-  cv::Mat lo = depth_lr.clone(), hi = depth_lr.clone();
-  lo.setTo(std::numeric_limits<float>::infinity(), valid_lr == 0);
-  hi.setTo(-std::numeric_limits<float>::infinity(), valid_lr == 0);
-  cv::erode(lo, lo, cv::Mat());
-  cv::dilate(hi, hi, cv::Mat());
-  cv::resize(lo, lo, hr_size, 0, 0, cv::INTER_NEAREST);
-  cv::resize(hi, hi, hr_size, 0, 0, cv::INTER_NEAREST);
   depth_hr.create(hr_size, CV_32F);
   for (int y = 0; y < hr_size.height; ++y) {
     const float* pu = u.ptr<float>(y);

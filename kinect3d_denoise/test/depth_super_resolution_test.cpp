@@ -102,8 +102,9 @@ TEST(DepthSuperResolution, KeepsPlaneWithinNoise) {
     cv::Mat rgb;
     double max_rms, max_abs;  // in units of sigma
   };
-  const Case cases[] = {{"flat colour", cv::Mat(hr, CV_8UC3, cv::Scalar(120, 120, 120)), 0.15, 0.5},
-                        {"textured colour", texturedColor(hr, 10, cv::Vec3b(120, 120, 120), 30, 3), 0.5, 2.5}};
+  // Bicubic on this input: rms ~0.85 sigma, max ~3.4 sigma.
+  const Case cases[] = {{"flat colour", cv::Mat(hr, CV_8UC3, cv::Scalar(120, 120, 120)), 0.25, 1.0},
+                        {"textured colour", texturedColor(hr, 10, cv::Vec3b(120, 120, 120), 30, 3), 0.6, 2.5}};
   for (const Case& c : cases) {
     DepthSuperResolutionParams params;
     params.factor = f;

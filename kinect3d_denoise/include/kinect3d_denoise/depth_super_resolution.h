@@ -4,9 +4,10 @@
 //
 // Method (kEdgeAwareWls): a robust weighted-least-squares solve on the high-resolution grid,
 //
-//   E(u) = sum_p (u_p - d_p)^2 + lambda * sum_{p~q} w_pq (u_p - u_q - g_pq)^2
+//   E(u) = sum_p c_p (u_p - d_p)^2 + lambda * sum_{p~q} w_pq (u_p - u_q - g_pq)^2
 //
-// with d the bicubic upsampled depth, p~q 4-neighbours, and
+// with d the bicubic upsampled depth, c_p its weight (below 1 only in the depth-edge band), p~q
+// 4-neighbours, and
 //   w_pq = exp(-|I_p - I_q| / color_sigma)            static guidance: the bicubic colour image
 //        * exp(-(u_p - u_q)^2 / (2 depth_sigma^2))    dynamic guidance: the current depth estimate
 //        * (0 on links into holes, so holes neither give nor take depth)
@@ -18,11 +19,13 @@
 // The last solve uses a slope field g (the bicubic data's slopes averaged along depth-only weights,
 // with blurred-edge slopes rejected as outliers), so slanted surfaces are not flattened into terraces
 // by the first-order prior near borders and texture edges.
-// Finally, in a band around the clean depth edges E of the low-resolution image (thesis 4.2.3,
-// DepthEdgeExtractor), each pixel takes the colour- and distance-weighted median of the solved depths
-// around it (the weighted median of Min et al., "Depth video enhancement based on weighted mode
-// filtering", TIP 2012, in its median form), so a pixel on a depth edge takes a depth from one side
-// or the other and never an average of both: depth edges are not interpolated across.
+// Depth edges: in a band around the clean depth edges E of the low-resolution image (thesis 4.2.3,
+// DepthEdgeExtractor), where the low-resolution depths do jump, the bicubic data (an interpolation
+// across the edge) weighs less in every solve, so the band is filled along the weights from the side
+// its colour belongs to; then each band pixel takes the colour- and distance-weighted median of the
+// solved depths around it (the weighted median of Min et al., "Depth video enhancement based on
+// weighted mode filtering", TIP 2012, in its median form), so a pixel on a depth edge takes a depth
+// from one side or the other and never an average of both: depth edges are not interpolated across.
 //
 // Why this fits: the dynamic term is what a colour-only WLS lacks (it blurs depth edges where
 // foreground and background have similar colours, and copies texture into flat depth); the
@@ -74,7 +77,7 @@ struct DepthSuperResolutionParams {
   /// from the low-resolution depth (robust MAD of neighbour differences), so metres and grey levels
   /// need no separate setting.
   double depth_sigma = 0.0;
-  double depth_sigma_per_noise = 0.5;
+  double depth_sigma_per_noise = 0.3;
   int reweighting_iterations = 3;  ///< Majorise-minimise steps after the colour-only solve.
   int solver_passes = 3;           ///< T of the fast global smoother (row+column passes).
   double slope_lambda = 1000.0;    ///< Smoothing of the slope field g; 0 = no slope term.
@@ -90,9 +93,16 @@ struct DepthSuperResolutionParams {
   /// Edge band: E upsampled nearest, dilated by this radius in low-resolution pixels (x factor,
   /// rounded: 1 high-resolution pixel at x2, 2 at x4) ...
   double edge_band_radius_lr = 0.5;
-  /// ... and replaced by the weighted median over this radius (low-resolution pixels, x factor: the
+  /// ... kept only where the low-resolution 3x3 depth range exceeds this x the estimated noise sigma
+  /// (a real discontinuity; the extractor's relative thresholds find noise edges on edge-free surfaces) ...
+  double edge_min_jump_per_noise = 5.0;
+  /// ... where the bicubic data, which interpolates across the edge, weighs this much in every solve ...
+  double edge_data_weight = 0.3;
+  /// ... and that is finally replaced by the weighted median over this radius (low-resolution pixels, x factor: the
   /// window must reach past the blurred part of the edge, which is about one low-resolution pixel).
   double edge_median_radius_lr = 1.0;
+  /// Band pixels whose window spans less than this x depth_sigma hold no depth edge and are left as solved.
+  double edge_median_min_jump_per_depth_sigma = 3.0;
   double edge_median_color_sigma = 10.0;  ///< Colour sigma (0-255 levels) of that median's weights.
 
   // ---- kJointBilateral ----
