@@ -22,12 +22,26 @@ add_executable(kinect3d_cli
   cli/denoise_command.cpp
   cli/bench_denoise_command.cpp
   # registration stage
+  cli/register_command.cpp
+  cli/register_clouds_command.cpp
+  cli/bench_registration_command.cpp
   # modeling stage
   cli/reconstruct_command.cpp
 )
 set_target_properties(kinect3d_cli PROPERTIES OUTPUT_NAME kinect3d)
 target_link_libraries(kinect3d_cli kinect3d_ros kinect3d_capture ${Boost_PROGRAM_OPTIONS_LIBRARY} ${catkin_LIBRARIES})
 target_link_libraries(kinect3d_cli kinect3d_denoise)  # denoise stage
+target_link_libraries(kinect3d_cli kinect3d_registration)  # registration stage
+# registration stage: Open3D (RANSAC-FPFH + coloured ICP) is the benchmark's outside baseline only,
+# in its own small library so nothing else links it; without Open3D the benchmark skips that method.
+find_package(Open3D QUIET)
+if(Open3D_FOUND)
+  add_library(kinect3d_open3d_baseline STATIC cli/open3d_registration_baseline.cpp)
+  target_include_directories(kinect3d_open3d_baseline PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(kinect3d_open3d_baseline kinect3d_registration Open3D::Open3D)
+  target_link_libraries(kinect3d_cli kinect3d_open3d_baseline)
+  target_compile_definitions(kinect3d_cli PRIVATE KINECT3D_HAVE_OPEN3D)
+endif()
 target_link_libraries(kinect3d_cli kinect3d_modeling)  # modeling stage
 
 # ---- nodes: one per stage ---------------------------------------------------------------------
@@ -44,6 +58,10 @@ add_dependencies(denoise ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_g
 target_link_libraries(denoise kinect3d_ros kinect3d_denoise ${catkin_LIBRARIES})
 install(TARGETS denoise RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # registration stage
+add_executable(pairwise_registration nodes/pairwise_registration_node.cpp)
+add_dependencies(pairwise_registration ${PROJECT_NAME}_generate_messages_cpp)
+target_link_libraries(pairwise_registration kinect3d_ros kinect3d_registration ${catkin_LIBRARIES})
+install(TARGETS pairwise_registration RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # modeling stage
 
 install(TARGETS kinect3d_ros kinect3d_cli

@@ -55,13 +55,13 @@ struct IncrementalRegistrationParameters {
   /// least min_sift_inlier_ratio of the matches (else the fallback runs).
   int min_sift_inliers = 12;
   double min_sift_inlier_ratio = 0.15;
-  /// The fine result is accepted when: fitness >= min_fitness (consecutive views 24 deg apart overlap
-  /// far more), rmse <= max_rmse (a few sigma of the sensor at 1 m), constraint (Eq. D1) >=
-  /// min_constraint_ratio (the surface and the SIFT pairs fix all six degrees of freedom: a plain
-  /// cylinder gives ~0, a textured one ~0.05, a box showing three faces ~0.1), and, when
-  /// there were SIFT pairs, at least min_feature_inlier_fraction of them still pass Eq. R2 (ICP did
-  /// not slide away from what the texture says).
-  double min_fitness = 0.5;
+  /// The fine result is accepted when: fitness >= min_fitness (a box turned 24 deg can show a new face,
+  /// so a third of the view may be new; random poses overlap far less), rmse <= max_rmse (a few sigma of the sensor at
+  /// 1 m), constraint (Eq. D1) >= min_constraint_ratio (the surface and the SIFT pairs fix all six degrees of freedom:
+  /// a plain cylinder gives ~0, a textured one ~0.05, a box showing three faces ~0.1), and, when there were SIFT pairs,
+  /// at least min_feature_inlier_fraction of them still pass Eq. R2 (ICP did not slide away from what the texture
+  /// says).
+  double min_fitness = 0.25;
   double max_rmse = 0.004;
   double min_constraint_ratio = 0.01;
   double min_feature_inlier_fraction = 0.3;
