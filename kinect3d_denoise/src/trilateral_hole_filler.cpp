@@ -129,6 +129,9 @@ void TrilateralHoleFiller::compute(const cv::Mat& rgb, const cv::Mat& depth_m, c
   std::vector<uint8_t> state(total, kKnown);
   std::vector<uint8_t> radius(total, static_cast<uint8_t>(r0));
   std::vector<uint32_t> stamp(total, 0);
+  // Known pixels in each hole pixel's window as last counted, plus one per filled 8-neighbour since:
+  // a lower bound (fills farther inside a grown window are not added), recounted when popped.
+  std::vector<int> count(total, 0);
   KnownBits known(cols, rows);
   for (int v = 0; v < rows; ++v) {
     const float* d = filled.ptr<float>(v);
@@ -141,16 +144,22 @@ void TrilateralHoleFiller::compute(const cv::Mat& rgb, const cv::Mat& depth_m, c
     }
   }
   // Fraction of known pixels in the (clipped) window of half-size r at (u, v).
-  auto known_fraction = [&](int u, int v, int r) {
+  auto window_area = [&](int u, int v, int r) {
+    return (std::min(cols - 1, u + r) - std::max(0, u - r) + 1) * (std::min(rows - 1, v + r) - std::max(0, v - r) + 1);
+  };
+  // Recounts pixel i's window (exact) and returns its known fraction.
+  auto recount = [&](int i) {
+    const int u = i % cols, v = i / cols, r = radius[i];
     const int x0 = std::max(0, u - r), x1 = std::min(cols - 1, u + r);
     const int y0 = std::max(0, v - r), y1 = std::min(rows - 1, v + r);
-    return double(known.count(x0, x1, y0, y1)) / ((x1 - x0 + 1) * (y1 - y0 + 1));
+    count[i] = known.count(x0, x1, y0, y1);
+    return double(count[i]) / ((x1 - x0 + 1) * (y1 - y0 + 1));
   };
 
   // Initialization: every hole pixel into Q, decreasing order of the known fraction of its window.
   BucketQueue queue;
   for (int i = 0; i < total; ++i)
-    if (state[i] == kHole) queue.push(known_fraction(i % cols, i / cols, r0), i, stamp[i]);
+    if (state[i] == kHole) queue.push(recount(i), i, stamp[i]);
 
   // A filled pixel raises the fraction of the pixels around it. Its 8 neighbours (the new rim of the
   // hole, the pixels that can be filled next) are re-keyed at once; farther pixels whose window also
@@ -164,7 +173,7 @@ void TrilateralHoleFiller::compute(const cv::Mat& rgb, const cv::Mat& depth_m, c
       for (int x = std::max(0, u - 1); x <= std::min(cols - 1, u + 1); ++x) {
         const int j = y * cols + x;
         if (state[j] == kDeferred) state[j] = kHole;  // a same-side neighbour may now exist
-        if (state[j] == kHole) queue.push(known_fraction(x, y, radius[j]), j, ++stamp[j]);
+        if (state[j] == kHole) queue.push(double(++count[j]) / window_area(x, y, radius[j]), j, ++stamp[j]);
       }
     }
   };
@@ -180,7 +189,7 @@ void TrilateralHoleFiller::compute(const cv::Mat& rgb, const cv::Mat& depth_m, c
       for (int i = 0; i < total; ++i)
         if (state[i] == kDeferred) {
           state[i] = kHole;
-          queue.push(known_fraction(i % cols, i / cols, radius[i]), i, ++stamp[i]);
+          queue.push(recount(i), i, ++stamp[i]);
           any = true;
         }
       if (!any) break;
@@ -191,10 +200,10 @@ void TrilateralHoleFiller::compute(const cv::Mat& rgb, const cv::Mat& depth_m, c
       if (state[i] != kHole || s != stamp[i]) continue;
       const int u = i % cols, v = i / cols;
       const int r = radius[i];
-      if (known_fraction(u, v, r) < p.min_known_fraction && r < r_max) {
+      if (recount(i) < p.min_known_fraction && r < r_max) {
         // Algorithm 4.1: num < 80% -> n <- n + 2, push p back into Q.
         radius[i] = static_cast<uint8_t>(std::min(r_max, r + r_step));
-        queue.push(known_fraction(u, v, radius[i]), i, ++stamp[i]);
+        queue.push(recount(i), i, ++stamp[i]);
         continue;
       }
       // Eq. 4.8. With no known pixel of similar colour in the window, keep the edge kernel and drop
@@ -206,7 +215,7 @@ void TrilateralHoleFiller::compute(const cv::Mat& rgb, const cv::Mat& depth_m, c
           !kernel.weightedMean(filled, u, v, r, TrilateralTerms::kNoColor, &value)) {
         if (r < r_max) {
           radius[i] = static_cast<uint8_t>(std::min(r_max, r + r_step));
-          queue.push(known_fraction(u, v, radius[i]), i, ++stamp[i]);
+          queue.push(recount(i), i, ++stamp[i]);
           continue;
         }
         if (phase == 0 || (!kernel.weightedMean(filled, u, v, r, TrilateralTerms::kColorOnly, &value) &&
