@@ -21,6 +21,8 @@ add_executable(kinect3d_cli
   # denoise stage
   cli/denoise_command.cpp
   cli/bench_denoise_command.cpp
+  cli/superres_command.cpp
+  cli/bench_superres_command.cpp
   # registration stage
   cli/register_command.cpp
   cli/register_clouds_command.cpp
@@ -57,6 +59,10 @@ add_executable(denoise nodes/denoise_node.cpp)
 add_dependencies(denoise ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
 target_link_libraries(denoise kinect3d_ros kinect3d_denoise ${catkin_LIBRARIES})
 install(TARGETS denoise RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+add_executable(superres nodes/superres_node.cpp)
+add_dependencies(superres ${PROJECT_NAME}_generate_messages_cpp)
+target_link_libraries(superres kinect3d_ros kinect3d_denoise ${catkin_LIBRARIES})
+install(TARGETS superres RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # registration stage
 add_executable(pairwise_registration nodes/pairwise_registration_node.cpp)
 add_dependencies(pairwise_registration ${PROJECT_NAME}_generate_messages_cpp)

@@ -1,0 +1,130 @@
+// superres: depth super-resolution (thesis chapter 5, kinect3d_denoise/depth_super_resolution.h) of each
+// kinect3d/RGBDView on `denoised`, republished on `superres`: depth x factor with the edge-aware method
+// (or a baseline), colour bicubic, mask nearest, camera_info scaled (pixel-centre convention). The clean
+// depth edges E that keep depth edges from being interpolated across are extracted from the incoming
+// view (DepthEdgeExtractor, default parameters). factor 1 passes views through unchanged.
+// Debug topic, published only while subscribed: `superres/depth` (32FC1, the super-resolved depth).
+// Every parameter of kinect3d::superResolutionParamTable is a ROS parameter of the same name
+// (launch/config/superres.yaml), read once at start.
+#include <atomic>
+#include <chrono>
+#include <mutex>
+#include <sstream>
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+
+#include "kinect3d/RGBDView.h"
+#include "kinect3d_capture/error.h"
+#include "kinect3d_denoise/depth_super_resolution.h"
+#include "ros/conversions.h"
+
+namespace {
+
+class SuperresNode {
+ public:
+  SuperresNode() : pnh_("~") {
+    kinect3d::DepthSuperResolutionParams p;
+    std::string method;
+    pnh_.param<std::string>("method", method, kinect3d::toString(p.method));
+    p.method = kinect3d::superResolutionMethodFromString(method);
+    std::ostringstream log;
+    for (const kinect3d::SuperResolutionParamRef& ref : kinect3d::superResolutionParamTable(p)) {
+      if (auto* d = std::get_if<double*>(&ref.value))
+        pnh_.param(ref.name, **d, **d), log << ", " << ref.name << " " << **d;
+      if (auto* i = std::get_if<int*>(&ref.value))
+        pnh_.param(ref.name, **i, **i), log << ", " << ref.name << " " << **i;
+    }
+    if (p.factor != 1 && p.factor != 2 && p.factor != 4)
+      throw kinect3d::InputError("superres: parameter factor must be 1, 2 or 4 (got " + std::to_string(p.factor) + ")");
+    pnh_.param<std::string>("depth_encoding", depth_encoding_, "32FC1");
+    params_ = p;
+
+    sub_ = nh_.subscribe("denoised", 5, &SuperresNode::onView, this);
+    pub_ = nh_.advertise<kinect3d::RGBDView>("superres", 5);
+    depth_pub_ = nh_.advertise<sensor_msgs::Image>("superres/depth", 2);
+    ROS_INFO_STREAM("superres: " << sub_.getTopic() << " -> " << pub_.getTopic() << " (debug " << depth_pub_.getTopic()
+                                 << "); method " << method << log.str() << ", depth_encoding " << depth_encoding_);
+
+    updater_.setHardwareID("superres");
+    updater_.add("depth super-resolution", this, &SuperresNode::diagnose);
+    timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.update(); });
+  }
+
+ private:
+  void onView(const kinect3d::RGBDView::ConstPtr& msg) {
+    if (params_.factor == 1) {  // pass through, untouched
+      ++views_;
+      pub_.publish(msg);
+      return;
+    }
+    kinect3d::RGBDFrame in, out;
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      in = kinect3d::ros_conversions::frameFromView(*msg);
+      cv::Mat edges;
+      if (in.hasColor()) edges = kinect3d::superResolutionEdges(in.rgb, in.depth, kinect3d::DepthEdgeParams());
+      kinect3d::DepthSuperResolution(params_).compute(in, edges, out);
+    } catch (const kinect3d::InputError& e) {
+      ++errors_;
+      ROS_ERROR_STREAM_THROTTLE(
+          5.0, "superres: view " << msg->view_id << " on " << sub_.getTopic() << " rejected: " << e.what());
+      return;
+    }
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    ++views_;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      last_ms_ = ms;
+      last_stamp_ = msg->header.stamp;
+      last_size_ = std::to_string(in.width()) + "x" + std::to_string(in.height()) + " -> " +
+                   std::to_string(out.width()) + "x" + std::to_string(out.height());
+    }
+    pub_.publish(kinect3d::ros_conversions::viewFromFrame(out, msg->header, depth_encoding_));
+    if (depth_pub_.getNumSubscribers() > 0)
+      depth_pub_.publish(kinect3d::ros_conversions::imageFromDepth(out.depth, msg->header));
+  }
+
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (errors_ > 0)
+      stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "views rejected (bad encodings or sizes)");
+    else
+      stat.summary(diagnostic_msgs::DiagnosticStatus::OK, views_ ? "super-resolving" : "waiting for views");
+    stat.add("method", kinect3d::toString(params_.method));
+    stat.add("factor", params_.factor);
+    stat.add("views", views_.load());
+    stat.add("rejected", errors_.load());
+    stat.add("last ms", last_ms_);
+    stat.add("last size", last_size_);
+    stat.add("last stamp", last_stamp_.toSec());
+  }
+
+  ros::NodeHandle nh_, pnh_;
+  kinect3d::DepthSuperResolutionParams params_;
+  std::string depth_encoding_;
+  ros::Subscriber sub_;
+  ros::Publisher pub_, depth_pub_;
+  diagnostic_updater::Updater updater_;
+  ros::WallTimer timer_;
+  std::atomic<size_t> views_{0}, errors_{0};
+  std::mutex mutex_;
+  double last_ms_ = 0;
+  std::string last_size_;
+  ros::Time last_stamp_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "superres");
+  try {
+    SuperresNode node;
+    ros::spin();
+  } catch (const kinect3d::InputError& e) {
+    ROS_FATAL_STREAM(e.what());
+    return 1;
+  }
+  return 0;
+}
