@@ -83,13 +83,25 @@ IncrementalRegistration::IncrementalRegistration(const IncrementalRegistrationPa
 
 void IncrementalRegistration::reset() {
   previous_.reset();
+  recent_.clear();
+  has_step_ = false;
   model_ = pcl::make_shared<ViewCloud>();
   merged_ = 0;
   turn_sum_deg_ = 0.0;
   turn_count_ = 0;
 }
 
+Eigen::Matrix4d IncrementalRegistration::predictedPose(const Reference& ref, uint32_t view_id) const {
+  Eigen::Matrix4d pose = ref.pose;
+  for (uint32_t k = ref.view_id; k < view_id; ++k) pose = pose * step_;
+  return pose;
+}
+
 void IncrementalRegistration::merge(const RegisteredViewResult& view, SiftFeatures&& features) {
+  if (previous_ && view.view_id == previous_->view_id + 1) {
+    step_ = previous_->pose.inverse() * view.pose;
+    has_step_ = true;
+  }
   Reference ref;
   ref.view_id = view.view_id;
   ref.pose = view.pose;
@@ -99,6 +111,14 @@ void IncrementalRegistration::merge(const RegisteredViewResult& view, SiftFeatur
   ViewCloud combined = *model_;
   combined += *ref.cloud_in_object;
   voxelDownsample(combined, parameters_.model_voxel_size, *model_);
+  if (parameters_.sift_reference_views > 0) {
+    Reference light;  // features and pose only
+    light.view_id = ref.view_id;
+    light.pose = ref.pose;
+    light.features = ref.features;
+    recent_.push_back(std::move(light));
+    while (static_cast<int>(recent_.size()) > parameters_.sift_reference_views) recent_.erase(recent_.begin());
+  }
   previous_ = std::move(ref);
   ++merged_;
 }
@@ -144,11 +164,21 @@ void IncrementalRegistration::addView(const RGBDFrame& frame, RegisteredViewResu
   // Without a coarse step the guess is the previous view's pose (no motion): "ICP from identity".
   Eigen::Matrix4d initial = ref.pose;
 
-  // SIFT matches with the previous merged view, target points moved into the object frame.
+  // SIFT matches with the recently merged views, target points moved into the object frame.
   FeatureMatches matches;
-  if (want_sift && ref.features.size() > 0) {
-    matcher_.match(features, ref.features, matches);
-    for (auto& q : matches.target) q = apply(ref.pose, q);
+  if (want_sift) {
+    for (auto it = recent_.rbegin(); it != recent_.rend(); ++it) {
+      if (it->features.size() == 0) continue;
+      FeatureMatches m;
+      matcher_.match(features, it->features, m);
+      for (size_t i = 0; i < m.size(); ++i) {
+        matches.source.push_back(m.source[i]);
+        matches.target.push_back(apply(it->pose, m.target[i]));
+        matches.sigma.push_back(m.sigma[i]);
+        matches.source_keypoint.push_back(m.source_keypoint[i]);
+        matches.target_keypoint.push_back(m.target_keypoint[i]);
+      }
+    }
   }
   r.sift_matches = static_cast<int>(matches.size());
 
@@ -168,8 +198,13 @@ void IncrementalRegistration::addView(const RGBDFrame& frame, RegisteredViewResu
       coarse_note = frame.hasColor() ? std::to_string(matches.size()) + " SIFT matches, " + std::to_string(inliers) +
                                            " RANSAC inliers (need " + std::to_string(P.min_sift_inliers) + ")"
                                      : "no colour for SIFT";
-      run_fpfh = P.fpfh_fallback;
-      coarse_ok = P.fpfh_fallback;
+      if (P.motion_fallback && has_step_) {
+        initial = predictedPose(ref, frame.view_id);
+        r.coarse_method = "motion";
+      } else {
+        run_fpfh = P.fpfh_fallback;
+        coarse_ok = P.fpfh_fallback;
+      }
     }
   }
   if (run_fpfh) {
@@ -193,8 +228,11 @@ void IncrementalRegistration::addView(const RGBDFrame& frame, RegisteredViewResu
 
   // The pairs cf: matches consistent with the coarse pose (for SIFT coarse, its RANSAC inliers).
   std::vector<Eigen::Vector3f> pf, qf;
+  // A predicted pose is off by more than the sensor noise: there the SIFT gate of the fine step sorts them.
+  const bool predicted = r.coarse_method == "motion";
   for (size_t i = 0; i < matches.size(); ++i) {
-    const double tau = std::max(P.ransac.min_threshold, P.ransac.inlier_sigmas * matches.sigma[i]);
+    const double tau = predicted ? P.icp.rejection.max_feature_distance
+                                 : std::max(P.ransac.min_threshold, P.ransac.inlier_sigmas * matches.sigma[i]);
     if ((apply(initial, matches.source[i]) - matches.target[i]).norm() < tau) {
       pf.push_back(matches.source[i]);
       qf.push_back(matches.target[i]);
@@ -227,7 +265,10 @@ void IncrementalRegistration::addView(const RGBDFrame& frame, RegisteredViewResu
   auto fail = [&](const std::string& why) { failures += (failures.empty() ? "" : "; ") + why; };
   if (fine.fitness < P.min_fitness) fail(format("fitness %.2f < %.2f", fine.fitness, P.min_fitness));
   if (fine.rmse > P.max_rmse) fail(format("RMSE %.1f mm > %.1f mm", fine.rmse * 1e3, P.max_rmse * 1e3));
-  if (fine.constraint_ratio < P.min_constraint_ratio) {
+  // After a motion prediction, a weakly constrained motion keeps the predicted value (right for a
+  // turntable); only a free one (constraint ~0, a plain cylinder) is refused.
+  const double min_constraint = predicted ? 0.1 * P.min_constraint_ratio : P.min_constraint_ratio;
+  if (fine.constraint_ratio < min_constraint) {
     fail(
         format("geometry and texture leave the pose undetermined (constraint %.3f < %.3f; symmetric or "
                "textureless object)",
@@ -236,7 +277,7 @@ void IncrementalRegistration::addView(const RGBDFrame& frame, RegisteredViewResu
   const Eigen::Matrix4d relative = ref.pose.inverse() * fine.transform;
   const double turn_deg = Eigen::AngleAxisd(Eigen::Matrix3d(relative.topLeftCorner<3, 3>())).angle() * 180.0 / M_PI;
   const double gap = std::max<double>(1.0, static_cast<double>(frame.view_id) - ref.view_id);
-  if (turn_deg > P.max_view_rotation_deg) {
+  if (turn_count_ == 0 && turn_deg > P.max_view_rotation_deg) {
     fail(format("the view turned %.0f deg from view %.0f, more than a scan step can (symmetric mismatch?)", turn_deg,
                 ref.view_id));
   } else if (turn_count_ == 0 && gap > 1 && r.coarse_method == "fpfh") {

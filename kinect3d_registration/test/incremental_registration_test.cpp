@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include "kinect3d_capture/builtin_objects.h"
 #include "kinect3d_capture/error.h"
+#include "kinect3d_capture/turntable_simulator.h"
 #include "synthetic_turntable.h"
 
 using namespace kinect3d;
@@ -155,4 +157,52 @@ TEST(IncrementalRegistration, OptionNamesParseAndBadOnesThrow) {
   EXPECT_EQ(parseIcpMetric("point-to-point"), IcpMetric::kPointToPoint);
   EXPECT_EQ(toString(parseFineMethod("icp-sift")), "icp-sift");
   EXPECT_THROW(parseCoarseMethod("orb"), InputError);
+}
+
+namespace {
+
+/// Registers the first `count` views of a simulated 15-view (24 degree) Kinect v1 scan at 0.8 m with
+/// the simulator's ground-truth masks; returns each view's result and pose error.
+ScanOutcome simulatedScan(const std::string& object, size_t count) {
+  TurntableSimulatorParams sim;
+  sim.views = 15;
+  sim.distance = 0.8;
+  const TurntableSimulator simulator(makeBuiltinObject(object), sim);
+  IncrementalRegistration registration;
+  ScanOutcome out;
+  for (size_t k = 0; k < count; ++k) {
+    SimulatedView view = simulator.renderView(k);
+    view.frame.mask = view.gt_mask;
+    view.frame.view_id = static_cast<uint32_t>(k);
+    RegisteredViewResult v;
+    registration.addView(view.frame, v);
+    double deg, m;
+    kinect3d_test::poseError(v.pose, view.pose.matrix(), Eigen::Vector3d(0, 0, sim.distance), deg, m);
+    out.rotation_error_deg.push_back(deg);
+    out.translation_error_m.push_back(m);
+    out.views.push_back(std::move(v));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(IncrementalRegistration, SimulatedPrintedBoxRegistersEveryView) {
+  const ScanOutcome out = simulatedScan("box", 5);
+  for (size_t k = 1; k < out.views.size(); ++k) {
+    EXPECT_TRUE(out.views[k].result.success) << out.views[k].result.status;
+    EXPECT_LT(out.rotation_error_deg[k], 0.5 * k) << "view " << k;
+  }
+}
+
+TEST(IncrementalRegistration, SimulatedPlainCylinderIsRegisteredOrReportedFailedNeverSilentlyWrong) {
+  const ScanOutcome out = simulatedScan("plain-cylinder", 6);
+  for (size_t k = 1; k < out.views.size(); ++k) {
+    const auto& r = out.views[k].result;
+    if (r.success) {
+      EXPECT_LT(out.rotation_error_deg[k], 1.0) << "view " << k << " reported success with a wrong pose: " << r.status;
+    } else {
+      EXPECT_NE(r.status.find("cannot register view " + std::to_string(k)), std::string::npos) << r.status;
+    }
+  }
 }

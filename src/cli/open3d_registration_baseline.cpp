@@ -43,13 +43,18 @@ Open3dRegistrationResult open3dRansacColoredIcp(const ViewCloud& source, const V
   const auto coarse = o3r::RegistrationRANSACBasedOnFeatureMatching(
       *src_down, *tgt_down, *src_fpfh, *tgt_fpfh, true, distance, o3r::TransformationEstimationPointToPoint(false), 3,
       {std::cref(edge), std::cref(dist)}, o3r::RANSACConvergenceCriteria(100000, 0.999));
-  const auto fine = o3r::RegistrationColoredICP(src, tgt, 2 * voxel, coarse.transformation_,
-                                                o3r::TransformationEstimationForColoredICP(),
-                                                o3r::ICPConvergenceCriteria(1e-6, 1e-6, 30));
   Open3dRegistrationResult r;
-  r.transform = fine.transformation_;
-  r.fitness = fine.fitness_;
-  r.rmse = fine.inlier_rmse_;
+  r.transform = coarse.transformation_;
+  try {
+    const auto fine = o3r::RegistrationColoredICP(src, tgt, 2 * voxel, coarse.transformation_,
+                                                  o3r::TransformationEstimationForColoredICP(),
+                                                  o3r::ICPConvergenceCriteria(1e-6, 1e-6, 30));
+    r.transform = fine.transformation_;
+    r.fitness = fine.fitness_;
+    r.rmse = fine.inlier_rmse_;
+  } catch (const std::exception&) {
+    // Coloured ICP throws when the RANSAC pose leaves no correspondences: keep the RANSAC pose.
+  }
   return r;
 }
 

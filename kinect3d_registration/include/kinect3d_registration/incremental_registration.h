@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -40,7 +41,11 @@ struct IncrementalRegistrationParameters {
   CoarseMethod coarse = CoarseMethod::kSift;
   FineMethod fine = FineMethod::kIcpSift;
   IcpMetric icp_sift_metric = IcpMetric::kPointToPlane;
-  /// With coarse = sift: fall back to FPFH when the view has no colour or SIFT gives too few inliers.
+  /// With coarse = sift, when the view has no colour or SIFT gives too few inliers: first the motion
+  /// prediction (a turntable turns by the same step each view: the last one-view motion repeated,
+  /// once two views are merged), then FPFH. A face seen at a new, grazing angle defeats SIFT but
+  /// rarely the prediction; the plausibility checks below still decide.
+  bool motion_fallback = true;
   bool fpfh_fallback = true;
 
   PartialCloudParameters cloud;
@@ -50,9 +55,13 @@ struct IncrementalRegistrationParameters {
   SiftIcpParameters icp;
   /// Voxel of the combined model, metres (it is re-downsampled after each merge).
   float model_voxel_size = 0.002f;
+  /// SIFT matches are pooled from this many most recently merged views (their keypoints moved to the
+  /// object frame): a face seen at a grazing angle in the last view may be seen well in the one before.
+  int sift_reference_views = 3;
 
-  /// Plausibility. SIFT coarse is accepted with at least min_sift_inliers RANSAC inliers making at
-  /// least min_sift_inlier_ratio of the matches (else the fallback runs).
+  /// Plausibility (after a motion-prediction coarse step the constraint threshold is a tenth). SIFT coarse is accepted
+  /// with at least min_sift_inliers RANSAC inliers making at least min_sift_inlier_ratio of the matches (else the
+  /// fallback runs).
   int min_sift_inliers = 12;
   double min_sift_inlier_ratio = 0.15;
   /// The fine result is accepted when: fitness >= min_fitness (a box turned 24 deg can show a new face,
@@ -65,8 +74,9 @@ struct IncrementalRegistrationParameters {
   double max_rmse = 0.004;
   double min_constraint_ratio = 0.01;
   double min_feature_inlier_fraction = 0.3;
-  /// A turntable scan of 15 or more views turns by at most 24 degrees between views; a result turning
-  /// the view by more than this against its reference is a symmetric mismatch (a box matched 120 or
+  /// A turntable scan of 15 or more views turns by at most 24 degrees between views; until the motion
+  /// prior below exists, a result turning the view by more than this against its reference is a
+  /// symmetric mismatch (a box matched 120 or
   /// 180 degrees round, which fits as well as the truth) and is reported failed.
   double max_view_rotation_deg = 60.0;
   /// Motion prior: once views have been registered, the scan's mean turn per view m is known; a
@@ -128,13 +138,17 @@ class IncrementalRegistration {
     ViewCloud::Ptr cloud_in_object;
   };
   void merge(const RegisteredViewResult& view, SiftFeatures&& features);
+  Eigen::Matrix4d predictedPose(const Reference& ref, uint32_t view_id) const;
 
   IncrementalRegistrationParameters parameters_;
   PartialCloudBuilder builder_;
   SiftFeatureMatcher matcher_;
   std::optional<Reference> previous_;
+  std::vector<Reference> recent_;  ///< The last sift_reference_views merged views (features and poses).
   ViewCloud::Ptr model_;
   size_t merged_ = 0;
+  Eigen::Matrix4d step_ = Eigen::Matrix4d::Identity();  ///< Last one-view motion (view k-1 -> view k).
+  bool has_step_ = false;
   double turn_sum_deg_ = 0.0;  ///< Sum over merged views of turn / view gap (the motion prior).
   int turn_count_ = 0;
 };
