@@ -18,7 +18,7 @@
     <param name="every_n" value="$(arg every_n)"/>
     <param name="interval" value="$(arg interval)"/>
     <param name="views" value="$(arg views)"/>
-    <remap from="camera" to="$(arg camera)"/>
+    <param name="camera" value="$(arg camera)"/>
   </node>
 
   <node pkg="kinect3d" type="segmentation" name="segmentation" output="screen">

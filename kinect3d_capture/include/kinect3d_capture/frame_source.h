@@ -1,6 +1,6 @@
 #pragma once
 // A recorded sequence of RGB-D frames with random access: a views folder, a TUM RGB-D folder or
-// (in the ROS layer) a rosbag. Live devices are streams instead (device.h).
+// (in the ROS layer) a rosbag. Live devices are streams instead (rgbd_device.h).
 #include <memory>
 #include <optional>
 #include <string>
