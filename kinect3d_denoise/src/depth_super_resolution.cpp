@@ -323,9 +323,11 @@ double estimateNoiseSigma(const cv::Mat& depth, const cv::Mat& valid) {
   return std::sqrt(sum_sq / std::max<size_t>(n, 1) / 2.0);
 }
 
-/// Colour- and distance-weighted median of u over a (2r+1)^2 window at each band pixel. Windows whose
-/// depths span less than min_jump hold no depth edge (a false edge of the noise, or a flat stretch of a
-/// true one): there the median would only re-pick a smoothed value, so they are skipped.
+/// Colour- and distance-weighted median, over the valid pixels outside the band in a (2r+1)^2 window,
+/// of u at each band pixel: a band pixel takes a depth from a side of the edge, never from the band,
+/// whose depths (and, with bicubic-upsampled colour, colours) mix both sides. Windows whose depths span
+/// less than min_jump hold no depth edge (a flat stretch of the band): the median would only add the
+/// bias of a median on a slope there, so they are left as solved.
 void edgeBandMedian(const cv::Mat& rgb, const cv::Mat& valid, const cv::Mat& band, int radius, double color_sigma,
                     double min_jump, cv::Mat& u) {
   const auto& table = expTable();
@@ -354,10 +356,12 @@ void edgeBandMedian(const cv::Mat& rgb, const cv::Mat& valid, const cv::Mat& ban
         const auto* c_row = rgb.ptr<cv::Vec3b>(yy);
         const float* s_row = source.ptr<float>(yy);
         const uchar* v_row = valid.ptr<uchar>(yy);
+        const uchar* b_row = band.ptr<uchar>(yy);
         const float* w_row = &spatial[(dy + radius) * side + radius];
         for (int dx = -radius; dx <= radius; ++dx) {
           const int xx = x + dx;
           if (xx < 0 || xx >= u.cols || !v_row[xx]) continue;
+          if (b_row[xx]) continue;  // band depths may be interpolated across the edge (and so may its colours)
           const int d0 = c[0] - c_row[xx][0], d1 = c[1] - c_row[xx][1], d2 = c[2] - c_row[xx][2];
           const float w = w_row[dx] * expNeg(table, static_cast<float>(d0 * d0 + d1 * d1 + d2 * d2) * k_color);
           const float z = s_row[xx];

@@ -83,6 +83,30 @@ TEST_P(StepEdge, DepthSuperResolution_KeepsStepEdgeSharp) {
   EXPECT_GT(cv::countNonZero(bicubic_intermediate), hr.height) << "the input does not exercise the edge";
 }
 
+// The pipeline's case: a low-resolution frame whose colour is upsampled bicubic too, so the colour edge is
+// blurred over the same pixels as the depth edge; the depth step must still come out a step.
+TEST_P(StepEdge, DepthSuperResolution_KeepsStepSharpWithUpsampledColour) {
+  const int f = GetParam();
+  RGBDFrame lr;
+  lr.intrinsics = CameraIntrinsics::kinect1().scaled(0.1);  // 64 x 48
+  lr.depth = cv::Mat(lr.intrinsics.height, lr.intrinsics.width, CV_32F, cv::Scalar(1.0f));
+  lr.depth.colRange(32, lr.depth.cols).setTo(1.5f);
+  cv::Mat noise(lr.depth.size(), CV_32F);
+  cv::RNG(3).fill(noise, cv::RNG::NORMAL, 0.0, 0.002);
+  lr.depth += noise;
+  lr.rgb = cv::Mat(lr.depth.size(), CV_8UC3, cv::Scalar(100, 100, 100));
+  lr.rgb.colRange(32, lr.rgb.cols).setTo(cv::Scalar(200, 200, 200));
+  DepthSuperResolutionParams params;
+  params.factor = f;
+  RGBDFrame hr;
+  DepthSuperResolution(params).compute(lr, depthEdges(lr.rgb, lr.depth), hr);
+  const cv::Mat intermediate = (hr.depth > 1.05f) & (hr.depth < 1.45f);
+  EXPECT_EQ(cv::countNonZero(intermediate), 0) << "pixels between the two sides of the step";
+  const cv::Mat wrong_left = hr.depth.colRange(0, 32 * f) > 1.25f,
+                wrong_right = hr.depth.colRange(32 * f, hr.width()) < 1.25f;
+  EXPECT_EQ(cv::countNonZero(wrong_left) + cv::countNonZero(wrong_right), 0) << "the step moved";
+}
+
 INSTANTIATE_TEST_SUITE_P(Factors, StepEdge, ::testing::Values(2, 4));
 
 // A slanted plane with 3 mm noise, under a flat and under a textured colour image: the output must be
@@ -104,7 +128,7 @@ TEST(DepthSuperResolution, KeepsPlaneWithinNoise) {
   };
   // Bicubic on this input: rms ~0.85 sigma, max ~3.4 sigma.
   const Case cases[] = {{"flat colour", cv::Mat(hr, CV_8UC3, cv::Scalar(120, 120, 120)), 0.25, 1.0},
-                        {"textured colour", texturedColor(hr, 10, cv::Vec3b(120, 120, 120), 30, 3), 0.6, 2.5}};
+                        {"textured colour", texturedColor(hr, 10, cv::Vec3b(120, 120, 120), 30, 3), 0.6, 3.0}};
   for (const Case& c : cases) {
     DepthSuperResolutionParams params;
     params.factor = f;

@@ -21,8 +21,9 @@ slope_solver_passes: 1        # solver passes for the slope field
 edge_band_radius_lr: 0.5      # band around the clean depth edges E, low-resolution px ...
 edge_min_jump_per_noise: 5.0  # ... only where the low-res 3x3 depth range exceeds this x the noise sigma ...
 edge_data_weight: 0.3         # ... where the bicubic data (interpolated across the edge) weighs this much ...
-edge_median_radius_lr: 1.0    # ... and each pixel finally takes the weighted median over this radius (low-res px)
-edge_median_min_jump_per_depth_sigma: 3.0  # band windows spanning less than this x depth_sigma are left as solved
+edge_median_radius_lr: 1.5    # ... and each pixel finally takes the weighted median of the pixels outside the band
+                              # within this radius (low-res px)
+edge_median_min_jump_per_depth_sigma: 10.0 # band windows spanning less than this x depth_sigma are left as solved
 edge_median_color_sigma: 10.0 # colour sigma (0-255) of that median
 # baselines
 jbu_radius: 2                 # joint bilateral upsampling: window radius, low-resolution px

@@ -23,7 +23,7 @@
 // DepthEdgeExtractor), where the low-resolution depths do jump, the bicubic data (an interpolation
 // across the edge) weighs less in every solve, so the band is filled along the weights from the side
 // its colour belongs to; then each band pixel takes the colour- and distance-weighted median of the
-// solved depths around it (the weighted median of Min et al., "Depth video enhancement based on
+// solved depths around it outside the band (the weighted median of Min et al., "Depth video enhancement based on
 // weighted mode filtering", TIP 2012, in its median form), so a pixel on a depth edge takes a depth
 // from one side or the other and never an average of both: depth edges are not interpolated across.
 //
@@ -98,11 +98,11 @@ struct DepthSuperResolutionParams {
   double edge_min_jump_per_noise = 5.0;
   /// ... where the bicubic data, which interpolates across the edge, weighs this much in every solve ...
   double edge_data_weight = 0.3;
-  /// ... and that is finally replaced by the weighted median over this radius (low-resolution pixels, x factor: the
-  /// window must reach past the blurred part of the edge, which is about one low-resolution pixel).
-  double edge_median_radius_lr = 1.0;
+  /// ... and that is finally replaced by the weighted median of the pixels outside the band within this
+  /// radius (low-resolution pixels, x factor: the window must reach past the band on both sides).
+  double edge_median_radius_lr = 1.5;
   /// Band pixels whose window spans less than this x depth_sigma hold no depth edge and are left as solved.
-  double edge_median_min_jump_per_depth_sigma = 3.0;
+  double edge_median_min_jump_per_depth_sigma = 10.0;
   double edge_median_color_sigma = 10.0;  ///< Colour sigma (0-255 levels) of that median's weights.
 
   // ---- kJointBilateral ----
