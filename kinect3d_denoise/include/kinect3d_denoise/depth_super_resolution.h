@@ -23,16 +23,17 @@
 // DepthEdgeExtractor), where the low-resolution depths do jump, the bicubic data (an interpolation
 // across the edge) weighs less in every solve, so the band is filled along the weights from the side
 // its colour belongs to; then each band pixel takes the colour- and distance-weighted median of the
-// solved depths around it outside the band (the weighted median of Min et al., "Depth video enhancement based on
-// weighted mode filtering", TIP 2012, in its median form), so a pixel on a depth edge takes a depth
-// from one side or the other and never an average of both: depth edges are not interpolated across.
+// solved depths around it outside the band (the weighted median of Min et al., "Depth video
+// enhancement based on weighted mode filtering", TIP 2012, in its median form), so a pixel on a depth
+// edge takes a depth from one side or the other and never an average of both: depth edges are not
+// interpolated across.
 //
 // Why this fits: the dynamic term is what a colour-only WLS lacks (it blurs depth edges where
-// foreground and background have similar colours, and copies texture into flat depth); the
+// foreground and background have similar colours, and follows texture edges in flat depth); the
 // noise-adaptive depth_sigma (estimated from the input) makes it robust to the Kinect's noise
 // without tuning per unit; a WLS averages far more samples than a local filter in smooth regions,
 // which the 1.8 mm-step, sigma ~1-3 mm Kinect depth needs; and the separable solver runs in O(N),
-// about 30 ms per 640x480 output on one core.
+// about 35-40 ms per 640x480 output on one core.
 //
 // Baselines selectable by `method`: bicubic (cv::resize), joint bilateral upsampling (Kopf et al.,
 // "Joint bilateral upsampling", SIGGRAPH 2007) and the guided filter (He et al., TPAMI 2013,
