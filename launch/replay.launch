@@ -5,7 +5,7 @@
 <launch>
   <arg name="bag" doc="rosbag with camera/rgb/image_raw, camera/depth_registered/image_raw and their camera_info"/>
   <arg name="rate" default="1.0" doc="playback rate passed to rosbag play -r"/>
-  <arg name="start_delay" default="2.0" doc="seconds rosbag play waits so every node has subscribed"/>
+  <arg name="start_delay" default="5.0" doc="seconds rosbag play waits so every node has subscribed"/>
   <arg name="camera" default="camera" doc="namespace of the camera topics in the bag"/>
   <arg name="mode" default="every_n" doc="view selection mode (manual, every_n, interval)"/>
   <arg name="every_n" default="1" doc="with mode every_n: take every n-th frame of the bag"/>

@@ -7,35 +7,19 @@
 #include "kinect3d_capture/green_screen_segmenter.h"
 #include "kinect3d_capture/image_io.h"
 #include "kinect3d_capture/views_folder.h"
+#include "kinect3d_test/run_cli.h"
 #include "kinect3d_test/shared_data.h"
 
 namespace fs = std::filesystem;
 
 namespace kinect3d {
-namespace {
-
-struct Result {
-  int status;
-  std::string output;
-};
-
-Result run(const std::string& args) {
-  const std::string cmd = std::string(KINECT3D_CLI) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[512];
-  while (pipe && fgets(buf, sizeof(buf), pipe)) out += buf;
-  const int status = pipe ? pclose(pipe) : -1;
-  return {WEXITSTATUS(status), out};
-}
-
-}  // namespace
 
 TEST(CliRecord, WritesEveryKthFrameOfAnOniRecording) {
   KINECT3D_REQUIRE_SHARED_DATA("oni/kinect_v1_12frames.oni");
   const std::string out = kinect3d_test::scratchDir("cli_record_oni") + "/views";
-  const Result r = run("record --device openni2:" + kinect3d_test::sharedData("oni/kinect_v1_12frames.oni") +
-                       " --out " + out + " --every 3");
+  const kinect3d_test::CliResult r =
+      kinect3d_test::runCli("record --device openni2:" + kinect3d_test::sharedData("oni/kinect_v1_12frames.oni") +
+                            " --out " + out + " --every 3");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("4 views of 12 frames"), std::string::npos) << r.output;
   const ViewsFolder views(out);
@@ -48,8 +32,9 @@ TEST(CliRecord, WritesEveryKthFrameOfAnOniRecording) {
 
 TEST(CliRecord, StopsAfterFramesFromTheSimDevice) {
   const std::string dir = kinect3d_test::scratchDir("cli_record_sim");
-  ASSERT_EQ(run("simulate --out " + dir + "/scan --views 6").status, 0);
-  const Result r = run("record --device sim:" + dir + "/scan --out " + dir + "/rec --frames 2");
+  ASSERT_EQ(kinect3d_test::runCli("simulate --out " + dir + "/scan --views 6").status, 0);
+  const kinect3d_test::CliResult r =
+      kinect3d_test::runCli("record --device sim:" + dir + "/scan --out " + dir + "/rec --frames 2");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(ViewsFolder(dir + "/rec").size(), 2u);
 }
@@ -57,7 +42,8 @@ TEST(CliRecord, StopsAfterFramesFromTheSimDevice) {
 TEST(CliRecord, FileWithoutFramesIsAClearError) {
   KINECT3D_REQUIRE_SHARED_DATA("oni/no_frames.oni");
   const std::string out = kinect3d_test::scratchDir("cli_record_empty") + "/views";
-  const Result r = run("record --device openni2:" + kinect3d_test::sharedData("oni/no_frames.oni") + " --out " + out);
+  const kinect3d_test::CliResult r = kinect3d_test::runCli(
+      "record --device openni2:" + kinect3d_test::sharedData("oni/no_frames.oni") + " --out " + out);
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("no_frames.oni"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("no frames"), std::string::npos) << r.output;
@@ -65,15 +51,15 @@ TEST(CliRecord, FileWithoutFramesIsAClearError) {
 }
 
 TEST(CliRecord, UnknownBackendIsAClearError) {
-  const Result r = run("record --device kinect9 --out /tmp/never");
+  const kinect3d_test::CliResult r = kinect3d_test::runCli("record --device kinect9 --out /tmp/never");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("unknown backend 'kinect9'"), std::string::npos) << r.output;
 }
 
 TEST(CliSegment, MasksASimulatedScanLikeItsGroundTruth) {
   const std::string dir = kinect3d_test::scratchDir("cli_segment_sim");
-  ASSERT_EQ(run("simulate --out " + dir + "/scan --object mug --views 4").status, 0);
-  const Result r = run("segment " + dir + "/scan --out " + dir + "/seg");
+  ASSERT_EQ(kinect3d_test::runCli("simulate --out " + dir + "/scan --object mug --views 4").status, 0);
+  const kinect3d_test::CliResult r = kinect3d_test::runCli("segment " + dir + "/scan --out " + dir + "/seg");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("4 of 4 views segmented"), std::string::npos) << r.output;
   const ViewsFolder scan(dir + "/scan"), seg(dir + "/seg");
@@ -92,11 +78,11 @@ TEST(CliSegment, MasksASimulatedScanLikeItsGroundTruth) {
 TEST(CliSegment, FramesWithoutScreenExitNonZeroSayingSo) {
   KINECT3D_REQUIRE_SHARED_DATA("oni/kinect_v1_4frames.oni");
   const std::string dir = kinect3d_test::scratchDir("cli_segment_real");
-  ASSERT_EQ(run("record --device openni2:" + kinect3d_test::sharedData("oni/kinect_v1_4frames.oni") + " --out " + dir +
-                "/rec")
+  ASSERT_EQ(kinect3d_test::runCli("record --device openni2:" + kinect3d_test::sharedData("oni/kinect_v1_4frames.oni") +
+                                  " --out " + dir + "/rec")
                 .status,
             0);
-  const Result r = run("segment " + dir + "/rec --out " + dir + "/seg");
+  const kinect3d_test::CliResult r = kinect3d_test::runCli("segment " + dir + "/rec --out " + dir + "/seg");
   EXPECT_EQ(r.status, 3) << r.output;
   EXPECT_NE(r.output.find("no background found"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("0 of 4 views segmented"), std::string::npos) << r.output;

@@ -4,31 +4,17 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
-#include <opencv2/imgcodecs.hpp>
 #include <rosbag/bag.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "kinect3d_capture/depth_conversion.h"
 #include "kinect3d_capture/views_folder.h"
+#include "kinect3d_test/run_cli.h"
 #include "kinect3d_test/shared_data.h"
 #include "ros/conversions.h"
 
 namespace kinect3d {
 namespace {
-
-struct Result {
-  int status;
-  std::string output;
-};
-
-Result runCli(const std::string& args) {
-  const std::string cmd = std::string(KINECT3D_CLI) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[512];
-  while (pipe && fgets(buf, sizeof(buf), pipe)) out += buf;
-  const int status = pipe ? pclose(pipe) : -1;
-  return {WEXITSTATUS(status), out};
-}
 
 RGBDFrame frame(uint32_t id, const CameraIntrinsics& k) {
   RGBDFrame f;
@@ -47,7 +33,7 @@ TEST(CliInfo, ViewsFolderReportsViewsSizeIntrinsicsRangeAndHoles) {
   const CameraIntrinsics k = CameraIntrinsics::kinect1().scaled(0.25);
   ViewsFolderWriter w(dir, k);
   for (uint32_t i = 0; i < 3; ++i) w.write(frame(i, k));
-  const Result r = runCli("info " + dir);
+  const kinect3d_test::CliResult r = kinect3d_test::runCli("info " + dir);
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("views folder"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("views:       3"), std::string::npos) << r.output;
@@ -68,7 +54,7 @@ TEST(CliInfo, TumFolderAndBagAreRecognised) {
   cv::imwrite(dir + "/depth/1.png", depthToUint16(f.depth, 5000.0));
   std::ofstream(dir + "/rgb.txt") << "1.0 rgb/1.png\n";
   std::ofstream(dir + "/depth.txt") << "1.0 depth/1.png\n";
-  Result r = runCli("info " + dir);
+  kinect3d_test::CliResult r = kinect3d_test::runCli("info " + dir);
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("TUM RGB-D folder"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("0.750 - 0.750 m"), std::string::npos) << r.output;
@@ -83,17 +69,17 @@ TEST(CliInfo, TumFolderAndBagAreRecognised) {
     bag.write("/camera/depth_registered/image_raw", h.stamp, ros_conversions::imageFromDepth(f.depth, h, "16UC1"));
     bag.write("/camera/depth_registered/camera_info", h.stamp, ros_conversions::toCameraInfo(k, h));
   }
-  r = runCli("info " + bag_path);
+  r = kinect3d_test::runCli("info " + bag_path);
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("rosbag"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("/camera/depth_registered/image_raw"), std::string::npos) << r.output;
 }
 
 TEST(CliInfo, BadPathFailsWithANamedError) {
-  const Result r = runCli("info /nonexistent/kinect3d");
+  const kinect3d_test::CliResult r = kinect3d_test::runCli("info /nonexistent/kinect3d");
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("/nonexistent/kinect3d"), std::string::npos) << r.output;
-  const Result unknown = runCli("frobnicate");
+  const kinect3d_test::CliResult unknown = kinect3d_test::runCli("frobnicate");
   EXPECT_EQ(unknown.status, 2);
 }
 

@@ -1,0 +1,102 @@
+// Checker of replay_pipeline.test: listens to the end of the node graph and compares with the simulator's
+// ground truth. A textured cylinder at 15 views (24 degrees apart): symmetric geometry that ICP alone
+// cannot register, so the SIFT term has to do its work.
+#include <cmath>
+#include <mutex>
+
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <std_msgs/Empty.h>
+#include <tf2_eigen/tf2_eigen.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include "kinect3d/RegisteredView.h"
+#include "kinect3d_capture/views_folder.h"
+
+namespace {
+
+std::mutex mutex;
+std::vector<kinect3d::RegisteredView::ConstPtr> received;
+bool complete = false;
+
+void onView(const kinect3d::RegisteredView::ConstPtr& view) {
+  std::lock_guard<std::mutex> lock(mutex);
+  received.push_back(view);
+}
+void onComplete(const std_msgs::Empty::ConstPtr&) {
+  std::lock_guard<std::mutex> lock(mutex);
+  complete = true;
+}
+
+}  // namespace
+
+TEST(ReplayPipeline, EveryViewIsRegisteredNearTheGroundTruthAndOnTf) {
+  ros::NodeHandle nh, pnh("~");
+  std::string scan;
+  int views = 0;
+  ASSERT_TRUE(pnh.getParam("scan", scan));
+  ASSERT_TRUE(pnh.getParam("views", views));
+  tf2_ros::Buffer tf_buffer;
+  tf2_ros::TransformListener tf_listener(tf_buffer);
+  ros::Subscriber sub = nh.subscribe("registration/views", 50, onView);
+  ros::Subscriber done = nh.subscribe("scan/complete", 1, onComplete);
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(270.0);
+  while (ros::ok() && ros::WallTime::now() < deadline) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (static_cast<int>(received.size()) >= views && complete) break;
+    }
+    ros::WallDuration(0.1).sleep();
+  }
+  ros::WallDuration(1.0).sleep();  // anything extra would arrive now
+  std::lock_guard<std::mutex> lock(mutex);
+  ASSERT_EQ(static_cast<int>(received.size()), views) << "RegisteredView messages on registration/views";
+  EXPECT_TRUE(complete) << "scan/complete was not published";
+
+  kinect3d::ViewsFolder truth(scan);
+  ASSERT_EQ(static_cast<int>(truth.size()), views);
+  int registered = 0, last_registered = -1;
+  Eigen::Isometry3d previous_pose = Eigen::Isometry3d::Identity();
+  for (const auto& view : received) {
+    ASSERT_LT(view->view_id, truth.size());
+    EXPECT_GT(view->cloud.width * view->cloud.height, 1000u) << "view " << view->view_id;
+    if (!view->result.success) {
+      EXPECT_FALSE(view->result.status.empty()) << "view " << view->view_id << " failed without saying why";
+      continue;
+    }
+    ++registered;
+    Eigen::Isometry3d pose;
+    tf2::fromMsg(view->pose, pose);
+    // Ground truth is view -> view 0's optical frame, which is `object`. Pairwise registration drifts
+    // (global alignment corrects that later), so each view is checked against the previous registered
+    // one: the step must be right to 1 deg / 1 cm; the absolute pose only to a gross 5 deg.
+    const Eigen::Isometry3d expected = *truth.groundTruth(view->view_id);
+    const double absolute = Eigen::AngleAxisd(expected.rotation().transpose() * pose.rotation()).angle() * 180.0 / M_PI;
+    EXPECT_LT(absolute, 5.0) << "view " << view->view_id << " reported registered, absolute rotation error (deg)";
+    if (last_registered >= 0) {
+      const Eigen::Isometry3d step = previous_pose.inverse() * pose;
+      const Eigen::Isometry3d true_step = truth.groundTruth(last_registered)->inverse() * expected;
+      const Eigen::Isometry3d diff = true_step.inverse() * step;
+      const double angle = Eigen::AngleAxisd(diff.rotation()).angle() * 180.0 / M_PI;
+      EXPECT_LT(angle, 1.0) << "view " << last_registered << " -> " << view->view_id << " rotation error (deg)";
+      EXPECT_LT(diff.translation().norm(), 0.01)
+          << "view " << last_registered << " -> " << view->view_id << " translation error (m)";
+    }
+    last_registered = static_cast<int>(view->view_id);
+    previous_pose = pose;
+  }
+  EXPECT_GE(registered, (4 * views + 4) / 5) << "registered views";
+  ASSERT_GE(last_registered, 0);
+  const std::string last = "kinect3d_view_" + std::to_string(last_registered);
+  EXPECT_TRUE(tf_buffer.canTransform("object", last, ros::Time(0), ros::Duration(5.0)))
+      << "object -> " << last << " is not on /tf_static";
+}
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "replay_pipeline_test");
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  return RUN_ALL_TESTS();
+}
