@@ -48,6 +48,7 @@
   <exec_depend>rosbash</exec_depend>
   <exec_depend>roslaunch</exec_depend>
 
+  <test_depend>rosgraph_msgs</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>rosunit</test_depend>
   <test_depend>gtest</test_depend>

@@ -44,6 +44,13 @@ add_dependencies(replay_pipeline_test kinect3d_cli view_selector segmentation de
 target_link_libraries(replay_pipeline_test kinect3d_capture ${catkin_LIBRARIES})
 add_rostest(replay_pipeline.test DEPENDENCIES replay_pipeline_test)
 
+# bad input: every view-processing node rejects each malformed view by name and keeps the good ones.
+catkin_add_executable_with_gtest(bad_input_test bad_input_test.cpp EXCLUDE_FROM_ALL)
+target_include_directories(bad_input_test PRIVATE ${PROJECT_SOURCE_DIR}/src ${catkin_INCLUDE_DIRS})
+add_dependencies(bad_input_test segmentation denoise superres pairwise_registration ${PROJECT_NAME}_generate_messages_cpp)
+target_link_libraries(bad_input_test kinect3d_ros kinect3d_capture ${catkin_LIBRARIES})
+add_rostest(bad_input.test DEPENDENCIES bad_input_test)
+
 # every launch file parses and names packages and node types that exist (args without defaults, such as
 # replay.launch's bag, are the user's to give)
 find_package(roslaunch REQUIRED)

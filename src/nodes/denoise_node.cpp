@@ -105,8 +105,11 @@ class DenoiseNode {
       kinect3d::DepthDenoiser(params).compute(in, out, want_edges ? &edges : nullptr);
     } catch (const kinect3d::InputError& e) {
       ++errors_;
-      ROS_ERROR_STREAM_THROTTLE(
-          5.0, "denoise: view " << msg->view_id << " on " << sub_.getTopic() << " rejected: " << e.what());
+      ROS_ERROR_STREAM("denoise: view " << msg->view_id << " on " << sub_.getTopic() << " rejected: " << e.what());
+      return;
+    } catch (const std::exception& e) {  // a library failure on odd data must not take the node down
+      ++errors_;
+      ROS_ERROR_STREAM("denoise: view " << msg->view_id << " on " << sub_.getTopic() << " failed: " << e.what());
       return;
     }
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

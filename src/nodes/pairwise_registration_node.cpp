@@ -97,8 +97,13 @@ class PairwiseRegistrationNode {
       registration_->addView(frame, view);
     } catch (const kinect3d::InputError& e) {
       ++errors_;
-      ROS_ERROR_STREAM_THROTTLE(5.0, "pairwise_registration: view " << msg->view_id << " on " << sub_.getTopic()
-                                                                    << " rejected: " << e.what());
+      ROS_ERROR_STREAM("pairwise_registration: view " << msg->view_id << " on " << sub_.getTopic()
+                                                      << " rejected: " << e.what());
+      return;
+    } catch (const std::exception& e) {  // a library failure on odd data must not take the node down
+      ++errors_;
+      ROS_ERROR_STREAM("pairwise_registration: view " << msg->view_id << " on " << sub_.getTopic()
+                                                      << " failed: " << e.what());
       return;
     }
     const kinect3d::PairwiseResult& r = view.result;

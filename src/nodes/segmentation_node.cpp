@@ -68,8 +68,11 @@ class SegmentationNode {
       result = segmenter_.compute(in, out);
     } catch (const kinect3d::InputError& e) {
       ++errors_;
-      ROS_ERROR_STREAM_THROTTLE(
-          5.0, "segmentation: view " << msg->view_id << " on " << sub_.getTopic() << " rejected: " << e.what());
+      ROS_ERROR_STREAM("segmentation: view " << msg->view_id << " on " << sub_.getTopic() << " rejected: " << e.what());
+      return;
+    } catch (const std::exception& e) {  // a library failure on odd data must not take the node down
+      ++errors_;
+      ROS_ERROR_STREAM("segmentation: view " << msg->view_id << " on " << sub_.getTopic() << " failed: " << e.what());
       return;
     }
     ++views_;

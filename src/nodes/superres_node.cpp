@@ -68,8 +68,11 @@ class SuperresNode {
       kinect3d::DepthSuperResolution(params_).compute(in, edges, out);
     } catch (const kinect3d::InputError& e) {
       ++errors_;
-      ROS_ERROR_STREAM_THROTTLE(
-          5.0, "superres: view " << msg->view_id << " on " << sub_.getTopic() << " rejected: " << e.what());
+      ROS_ERROR_STREAM("superres: view " << msg->view_id << " on " << sub_.getTopic() << " rejected: " << e.what());
+      return;
+    } catch (const std::exception& e) {  // a library failure on odd data must not take the node down
+      ++errors_;
+      ROS_ERROR_STREAM("superres: view " << msg->view_id << " on " << sub_.getTopic() << " failed: " << e.what());
       return;
     }
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

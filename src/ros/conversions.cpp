@@ -1,8 +1,8 @@
 #include "ros/conversions.h"
 
-#include <boost/make_shared.hpp>
 #include <cv_bridge/cv_bridge.h>
 #include <sensor_msgs/image_encodings.h>
+#include <boost/make_shared.hpp>
 
 #include "kinect3d_capture/depth_conversion.h"
 #include "kinect3d_capture/error.h"
@@ -10,6 +10,29 @@
 namespace enc = sensor_msgs::image_encodings;
 
 namespace kinect3d::ros_conversions {
+
+namespace {
+
+// cv_bridge wraps the message's buffer as step x height bytes without checking its length, so a
+// truncated or corrupt message (a damaged bag) would be read past its end: check before converting.
+void checkImageBuffer(const sensor_msgs::Image& image, const std::string& what) {
+  if (image.width == 0 || image.height == 0) throw InputError(what + ": image is empty (0x0)");
+  int bytes_per_pixel = 0;
+  try {
+    bytes_per_pixel = enc::numChannels(image.encoding) * enc::bitDepth(image.encoding) / 8;
+  } catch (const std::exception&) {
+    throw InputError(what + ": unknown image encoding '" + image.encoding + "'");
+  }
+  const size_t row_bytes = static_cast<size_t>(image.width) * bytes_per_pixel;
+  const size_t needed = static_cast<size_t>(image.step) * image.height;
+  if (image.step < row_bytes || image.data.size() < needed) {
+    throw InputError(what + ": " + std::to_string(image.width) + "x" + std::to_string(image.height) + " " +
+                     image.encoding + " with step " + std::to_string(image.step) + " needs " + std::to_string(needed) +
+                     " bytes but the message has " + std::to_string(image.data.size()) + " (truncated or corrupt)");
+  }
+}
+
+}  // namespace
 
 CameraIntrinsics fromCameraInfo(const sensor_msgs::CameraInfo& info) {
   CameraIntrinsics k;
@@ -42,6 +65,7 @@ cv::Mat colorFromImage(const sensor_msgs::Image& image, const std::string& what)
   if (e != enc::RGB8 && e != enc::BGR8 && e != enc::RGBA8 && e != enc::BGRA8 && e != enc::MONO8) {
     throw InputError(what + ": unsupported colour encoding '" + e + "' (expected rgb8, bgr8, rgba8, bgra8 or mono8)");
   }
+  checkImageBuffer(image, what);
   try {
     return cv_bridge::toCvCopy(image, enc::RGB8)->image;
   } catch (const cv_bridge::Exception& ex) {
@@ -54,6 +78,7 @@ cv::Mat depthFromImage(const sensor_msgs::Image& image, const std::string& what)
     throw InputError(what + ": unsupported depth encoding '" + image.encoding +
                      "' (REP 118: 16UC1 millimetres or 32FC1 metres)");
   }
+  checkImageBuffer(image, what);
   cv_bridge::CvImageConstPtr cv;
   try {
     cv = cv_bridge::toCvShare(image, nullptr);
@@ -92,9 +117,13 @@ RGBDFrame frameFromView(const kinect3d::RGBDView& view) {
     if (view.mask.encoding != enc::MONO8 && view.mask.encoding != enc::TYPE_8UC1) {
       throw InputError(what + ": mask encoding '" + view.mask.encoding + "' is not mono8");
     }
+    checkImageBuffer(view.mask, what + " mask");
     f.mask = cv_bridge::toCvCopy(view.mask)->image > 0;
   }
   f.validate(what);
+  // A view is what the user chose to keep: one without a single depth reading (lens covered, object
+  // out of range, a driver fault) cannot be processed by any stage, so it is named here, once.
+  if (holeFraction(f.depth) >= 1.0) throw InputError(what + ": no valid depth (every pixel is 0 or NaN)");
   return f;
 }
 
@@ -104,7 +133,8 @@ sensor_msgs::ImagePtr imageFromColor(const cv::Mat& rgb, const std_msgs::Header&
 
 sensor_msgs::ImagePtr imageFromDepth(const cv::Mat& depth_m, const std_msgs::Header& header,
                                      const std::string& encoding) {
-  if (encoding == enc::TYPE_16UC1) return cv_bridge::CvImage(header, enc::TYPE_16UC1, depthToUint16(depth_m)).toImageMsg();
+  if (encoding == enc::TYPE_16UC1)
+    return cv_bridge::CvImage(header, enc::TYPE_16UC1, depthToUint16(depth_m)).toImageMsg();
   return cv_bridge::CvImage(header, enc::TYPE_32FC1, depth_m).toImageMsg();
 }
 
