@@ -30,6 +30,10 @@ void HomogeneousRegionDenoiser::compute(const cv::Mat& rgb, const cv::Mat& depth
   for (int v = 0; v < source.rows; ++v) {
     const float* in = source.ptr<float>(v);
     float* out = denoised.ptr<float>(v);
+    if (r == 1) {
+      kernel.weightedMeanRow3x3(source, v, out);  // the default window, inlined
+      continue;
+    }
     for (int u = 0; u < source.cols; ++u) {
       if (std::isnan(in[u])) continue;
       kernel.weightedMean(source, u, v, r, TrilateralTerms::kAll, &out[u]);  // Eq. 4.8, p itself has weight 1

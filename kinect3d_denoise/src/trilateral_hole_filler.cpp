@@ -156,6 +156,33 @@ void TrilateralHoleFiller::compute(const cv::Mat& rgb, const cv::Mat& depth_m, c
     return double(count[i]) / ((x1 - x0 + 1) * (y1 - y0 + 1));
   };
 
+  // Cells: the 8-connected regions of non-edge pixels. A pixel q passes f_r of Eq. 4.9 only if the
+  // path from p (or its surrogate) to q avoids edge pixels, so q lies in p's cell; while p's cell
+  // holds no known pixel every f_r mean fails, and the sweep is skipped (the outcome is the same:
+  // the window grows or p waits). Edge-dense hole regions (a textured registration border) are
+  // mostly such cells, and their failing sweeps over the largest window were most of the work.
+  cv::Mat cells;
+  int cell_count = 1;
+  if (!edges.empty()) {
+    cell_count = cv::connectedComponents(edges == 0, cells, 8, CV_32S);
+  } else {
+    cells = cv::Mat::ones(depth_m.size(), CV_32S);
+    cell_count = 2;
+  }
+  const int* cell = cells.ptr<int>();  // continuous: created above
+  std::vector<int> cell_known(cell_count, 0);
+  for (int j = 0; j < total; ++j)
+    if (state[j] == kKnown && cell[j] > 0) ++cell_known[cell[j]];
+  auto cellMayReachKnown = [&](int j) {
+    int c = cell[j];
+    if (c == 0) {  // p on an edge: its paths start at the surrogate p' (Eq. 4.11)
+      const cv::Point s = kernel.surrogate(j % cols, j / cols);
+      c = cell[s.y * cols + s.x];
+      if (c == 0) return true;  // no non-edge neighbour: paths start at p itself, sweep
+    }
+    return cell_known[c] > 0;
+  };
+
   // Initialization: every hole pixel into Q, decreasing order of the known fraction of its window.
   BucketQueue queue;
   for (int i = 0; i < total; ++i)
@@ -200,10 +227,16 @@ void TrilateralHoleFiller::compute(const cv::Mat& rgb, const cv::Mat& depth_m, c
       if (state[i] != kHole || s != stamp[i]) continue;
       const int u = i % cols, v = i / cols;
       const int r = radius[i];
-      if (recount(i) < p.min_known_fraction && r < r_max) {
-        // Algorithm 4.1: num < 80% -> n <- n + 2, push p back into Q.
-        radius[i] = static_cast<uint8_t>(std::min(r_max, r + r_step));
-        queue.push(recount(i), i, ++stamp[i]);
+      double fraction = recount(i);
+      if (fraction < p.min_known_fraction && r < r_max) {
+        // Algorithm 4.1: num < 80% -> n <- n + 2, push p back into Q. The pixel is pushed back
+        // once, with the first n that reaches 80% (or the largest): nothing is filled between the
+        // steps, so each intermediate n would only be popped and grown again.
+        do {
+          radius[i] = static_cast<uint8_t>(std::min(r_max, radius[i] + r_step));
+          fraction = recount(i);
+        } while (fraction < p.min_known_fraction && radius[i] < r_max);
+        queue.push(fraction, i, ++stamp[i]);
         continue;
       }
       // Eq. 4.8. With no known pixel of similar colour in the window, keep the edge kernel and drop
@@ -211,8 +244,7 @@ void TrilateralHoleFiller::compute(const cv::Mat& rgb, const cv::Mat& depth_m, c
       // better); with nothing on p's side of the edges, grow the window as Algorithm 4.1 does for too
       // few known pixels, and at the largest window wait for a neighbour (deferred).
       float value = 0.f;
-      if (!kernel.weightedMean(filled, u, v, r, TrilateralTerms::kAll, &value) &&
-          !kernel.weightedMean(filled, u, v, r, TrilateralTerms::kNoColor, &value)) {
+      if (!cellMayReachKnown(i) || !kernel.weightedMean(filled, u, v, r, TrilateralTerms::kAllElseNoColor, &value)) {
         if (r < r_max) {
           radius[i] = static_cast<uint8_t>(std::min(r_max, r + r_step));
           queue.push(recount(i), i, ++stamp[i]);
@@ -225,6 +257,7 @@ void TrilateralHoleFiller::compute(const cv::Mat& rgb, const cv::Mat& depth_m, c
         }
       }
       filled.ptr<float>(v)[u] = value;
+      if (cell[i] > 0) ++cell_known[cell[i]];
       on_filled(i);
     }
   }

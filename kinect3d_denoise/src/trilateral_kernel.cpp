@@ -86,8 +86,13 @@ cv::Point TrilateralKernel::surrogate(int u, int v) const {
 bool TrilateralKernel::weightedMean(const cv::Mat& depth, int u, int v, int radius, TrilateralTerms terms,
                                     float* mean) const {
   radius = std::min(radius, max_radius_);
-  const bool edges = (terms == TrilateralTerms::kAll || terms == TrilateralTerms::kNoColor) && !edges_.empty();
-  const bool color = (terms == TrilateralTerms::kAll || terms == TrilateralTerms::kColorOnly) && !rgb_.empty();
+  const bool fallback = terms == TrilateralTerms::kAllElseNoColor && !rgb_.empty();
+  const bool edges = (terms == TrilateralTerms::kAll || terms == TrilateralTerms::kNoColor ||
+                      terms == TrilateralTerms::kAllElseNoColor) &&
+                     !edges_.empty();
+  const bool color = (terms == TrilateralTerms::kAll || terms == TrilateralTerms::kColorOnly ||
+                      terms == TrilateralTerms::kAllElseNoColor) &&
+                     !rgb_.empty();
   const int reach = radius + 1;  // + 1: a surrogate origin is one pixel off p
   const bool inside = u - reach >= 0 && v - reach >= 0 && u + reach < depth.cols && v + reach < depth.rows;
   bool any_edge = false;
@@ -99,21 +104,79 @@ bool TrilateralKernel::weightedMean(const cv::Mat& depth, int u, int v, int radi
                    edge_integral_.at<int>(y0, x0) >
                0;
   }
+  if (fallback) {
+    if (any_edge)
+      return inside ? sweep<true, true, false, true>(depth, u, v, radius, mean)
+                    : sweep<true, true, true, true>(depth, u, v, radius, mean);
+    return inside ? sweep<false, true, false, true>(depth, u, v, radius, mean)
+                  : sweep<false, true, true, true>(depth, u, v, radius, mean);
+  }
   if (any_edge) {
     if (color)
-      return inside ? sweep<true, true, false>(depth, u, v, radius, mean)
-                    : sweep<true, true, true>(depth, u, v, radius, mean);
-    return inside ? sweep<true, false, false>(depth, u, v, radius, mean)
-                  : sweep<true, false, true>(depth, u, v, radius, mean);
+      return inside ? sweep<true, true, false, false>(depth, u, v, radius, mean)
+                    : sweep<true, true, true, false>(depth, u, v, radius, mean);
+    return inside ? sweep<true, false, false, false>(depth, u, v, radius, mean)
+                  : sweep<true, false, true, false>(depth, u, v, radius, mean);
   }
   if (color)
-    return inside ? sweep<false, true, false>(depth, u, v, radius, mean)
-                  : sweep<false, true, true>(depth, u, v, radius, mean);
-  return inside ? sweep<false, false, false>(depth, u, v, radius, mean)
-                : sweep<false, false, true>(depth, u, v, radius, mean);
+    return inside ? sweep<false, true, false, false>(depth, u, v, radius, mean)
+                  : sweep<false, true, true, false>(depth, u, v, radius, mean);
+  return inside ? sweep<false, false, false, false>(depth, u, v, radius, mean)
+                : sweep<false, false, true, false>(depth, u, v, radius, mean);
 }
 
-template <bool kEdges, bool kColor, bool kBounds>
+void TrilateralKernel::weightedMeanRow3x3(const cv::Mat& depth, int v, float* out) const {
+  const int cols = depth.cols;
+  const float* z = depth.ptr<float>(v);
+  // Truncation below one ring would cut ring 1 (p alone): leave that to the sweep.
+  const bool interior_row = v >= 2 && v + 2 < depth.rows && params_.truncation >= 1.0;
+  const bool color = !rgb_.empty(), edges = !edges_.empty();
+  const int ws = 2 * max_radius_ + 1;
+  const double* spatial_centre = spatial_.data() + max_radius_ * ws + max_radius_;
+  const size_t depth_step = depth.step1();
+  const size_t edge_step = edges ? edges_.step1() : 0;
+  const uint8_t* e = edges ? edges_.ptr<uint8_t>(v) : nullptr;
+  const uint8_t* c = color ? rgb_.ptr<uint8_t>(v) : nullptr;
+  const size_t rgb_step = color ? rgb_.step1() : 0;
+  for (int u = 0; u < cols; ++u) {
+    const float zp = z[u];
+    if (std::isnan(zp)) continue;
+    // The sweep's own cases: near the image border (bounds), p on an edge (surrogate origin).
+    if (!interior_row || u < 2 || u + 2 >= cols || (edges && e[u])) {
+      weightedMean(depth, u, v, 1, TrilateralTerms::kAll, &out[u]);
+      continue;
+    }
+    // Ring 1 in the sweep's order (dv, then du), p first with weight 1. A ring-1 q is blocked only
+    // by the diagonal rule (both pixels beside a diagonal step are edges), and edge pixels support
+    // no one; a truncation of >= 1 never cuts ring 1.
+    double weight = 1.0, value = zp;
+    for (int dv = -1; dv <= 1; ++dv) {
+      const float* zr = z + dv * static_cast<std::ptrdiff_t>(depth_step);
+      for (int du = -1; du <= 1; ++du) {
+        if (du == 0 && dv == 0) continue;
+        const float zq = zr[u + du];
+        if (std::isnan(zq)) continue;
+        if (edges) {
+          const uint8_t* eq = e + dv * static_cast<std::ptrdiff_t>(edge_step) + u + du;
+          if (*eq) continue;
+          if (du != 0 && dv != 0 && e[u + du] && e[dv * static_cast<std::ptrdiff_t>(edge_step) + u]) continue;
+        }
+        if (color) {
+          const uint8_t* cq = c + dv * static_cast<std::ptrdiff_t>(rgb_step) + 3 * (u + du);
+          const uint8_t* cp = c + 3 * u;
+          const int d0 = int(cq[0]) - cp[0], d1 = int(cq[1]) - cp[1], d2 = int(cq[2]) - cp[2];
+          if (d0 * d0 + d1 * d1 + d2 * d2 >= color_threshold_sq_) continue;  // f_i = 0
+        }
+        const double w = spatial_centre[dv * ws + du];  // f_s
+        weight += w;
+        value += w * zq;
+      }
+    }
+    out[u] = static_cast<float>(value / weight);
+  }
+}
+
+template <bool kEdges, bool kColor, bool kBounds, bool kFallback>
 bool TrilateralKernel::sweep(const cv::Mat& depth, int u, int v, int radius, float* mean) const {
   const int cols = depth.cols, rows = depth.rows;
   const size_t depth_step = depth.step1();
@@ -142,6 +205,10 @@ bool TrilateralKernel::sweep(const cv::Mat& depth, int u, int v, int radius, flo
     value = zp;
   }
   double cutoff_sq = std::isnan(zp) ? std::numeric_limits<double>::infinity() : params_.truncation;
+  // kFallback: the f_s f_r mean (no f_i) is accumulated alongside, with its own truncation, for as
+  // long as no pixel has passed f_i (only then is it the answer).
+  double nc_weight = weight, nc_value = value, nc_cutoff_sq = cutoff_sq;
+  bool nc_open = kFallback && weight <= 0.0;
   int last_ring = 0;
   const size_t count = offsets_.size();
   for (size_t i = 0; i < count; ++i) {
@@ -150,7 +217,8 @@ bool TrilateralKernel::sweep(const cv::Mat& depth, int u, int v, int radius, flo
       if (o.ring > reach) break;
       last_ring = o.ring;
       const double min_dist = o.ring - shift;  // lower bound of |q - p| in this ring
-      if (min_dist > 0 && min_dist * min_dist > cutoff_sq) break;
+      if (kFallback && nc_open && min_dist > 0 && min_dist * min_dist > nc_cutoff_sq) nc_open = false;
+      if (min_dist > 0 && min_dist * min_dist > cutoff_sq) break;  // (infinite while nothing passed f_i)
     }
     const int x = origin.x + o.du, y = origin.y + o.dv;
     if (kBounds && (x < 0 || y < 0 || x >= cols || y >= rows)) {
@@ -178,16 +246,28 @@ bool TrilateralKernel::sweep(const cv::Mat& depth, int u, int v, int radius, flo
     if (b || du > radius || du < -radius || dv > radius || dv < -radius || (du == 0 && dv == 0)) continue;  // f_r
     const float z = depth_data[y * depth_step + x];
     if (std::isnan(z)) continue;
+    if (kFallback && nc_open) {
+      const double w = spatial_centre[dv * ws + du];
+      nc_weight += w;
+      nc_value += w * z;
+      const double cut = double(du) * du + double(dv) * dv + params_.truncation;
+      if (cut < nc_cutoff_sq) nc_cutoff_sq = cut;
+    }
     if (kColor) {
       const uint8_t* c = rgb_data + y * rgb_step + 3 * x;
       const int d0 = int(c[0]) - color_p[0], d1 = int(c[1]) - color_p[1], d2 = int(c[2]) - color_p[2];
       if (d0 * d0 + d1 * d1 + d2 * d2 >= color_threshold_sq_) continue;  // f_i = 0
     }
+    if (kFallback) nc_open = false;                 // a pixel passes f_i: the kAll mean is the answer
     const double w = spatial_centre[dv * ws + du];  // f_s
     weight += w;
     value += w * z;
     const double cut = double(du) * du + double(dv) * dv + params_.truncation;
     if (cut < cutoff_sq) cutoff_sq = cut;
+  }
+  if (kFallback && weight <= 0.0) {
+    weight = nc_weight;
+    value = nc_value;
   }
   if (weight <= 0.0) return false;
   *mean = static_cast<float>(value / weight);

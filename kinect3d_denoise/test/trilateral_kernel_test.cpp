@@ -1,6 +1,7 @@
 #include "kinect3d_denoise/trilateral_kernel.h"
 
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -89,6 +90,66 @@ TEST(TrilateralKernel, SpatialWeightIsGaussianInDistance) {
   const double w1 = std::exp(-0.5), w2 = std::exp(-2.0);
   EXPECT_NEAR(mean, (w1 * 1 + w2 * 3) / (w1 + w2), 1e-6);
   EXPECT_FALSE(kernel.weightedMean(cv::Mat(9, 9, CV_32FC1, cv::Scalar(kNaN)), 4, 4, 3, TrilateralTerms::kAll, &mean));
+}
+
+// A random scene: depth with holes, random colours in two palettes, a sprinkling of edge pixels.
+void randomScene(int size, cv::Mat* depth, cv::Mat* rgb, cv::Mat* edges) {
+  cv::RNG rng(11);
+  *depth = cv::Mat(size, size, CV_32FC1);
+  *rgb = cv::Mat(size, size, CV_8UC3);
+  *edges = cv::Mat::zeros(size, size, CV_8UC1);
+  for (int v = 0; v < size; ++v)
+    for (int u = 0; u < size; ++u) {
+      depth->at<float>(v, u) = rng.uniform(0.f, 1.f) < 0.2f ? kNaN : 1.f + 0.01f * u + rng.uniform(0.f, 0.1f);
+      const int base = u < size / 2 ? 40 : 160;
+      rgb->at<cv::Vec3b>(v, u) = cv::Vec3b(base + rng.uniform(0, 40), base + rng.uniform(0, 40), base);
+      if (rng.uniform(0.f, 1.f) < 0.15f) edges->at<uint8_t>(v, u) = 255;
+    }
+}
+
+TEST(TrilateralKernel, AllElseNoColorIsAllThenNoColorInOneSweep) {
+  cv::Mat depth, rgb, edges;
+  randomScene(40, &depth, &rgb, &edges);
+  TrilateralKernel kernel(TrilateralKernelParams(), 7);
+  kernel.setImages(rgb, edges);
+  int fallbacks = 0;
+  for (int v = 0; v < depth.rows; ++v)
+    for (int u = 0; u < depth.cols; ++u)
+      for (int r : {1, 3, 7}) {
+        float all = 0, no_color = 0, both = 0;
+        const bool has_all = kernel.weightedMean(depth, u, v, r, TrilateralTerms::kAll, &all);
+        const bool has_no_color = kernel.weightedMean(depth, u, v, r, TrilateralTerms::kNoColor, &no_color);
+        const bool has_both = kernel.weightedMean(depth, u, v, r, TrilateralTerms::kAllElseNoColor, &both);
+        ASSERT_EQ(has_both, has_all || has_no_color) << u << ", " << v << ", r " << r;
+        if (has_all)
+          ASSERT_EQ(both, all) << u << ", " << v << ", r " << r;
+        else if (has_no_color)
+          ASSERT_EQ(both, no_color) << u << ", " << v << ", r " << r;
+        fallbacks += !has_all && has_no_color;
+      }
+  EXPECT_GT(fallbacks, 0);  // the scene exercises the fallback
+}
+
+TEST(TrilateralKernel, RowOf3x3MeansEqualsThePerPixelMean) {
+  cv::Mat depth, rgb, edges;
+  randomScene(30, &depth, &rgb, &edges);
+  for (bool with_color : {true, false}) {
+    TrilateralKernel kernel(TrilateralKernelParams(), 1);
+    kernel.setImages(with_color ? rgb : cv::Mat(), edges);
+    for (int v = 0; v < depth.rows; ++v) {
+      std::vector<float> row(depth.cols, -1.f);
+      kernel.weightedMeanRow3x3(depth, v, row.data());
+      for (int u = 0; u < depth.cols; ++u) {
+        if (std::isnan(depth.at<float>(v, u))) {
+          EXPECT_EQ(row[u], -1.f);  // holes untouched
+          continue;
+        }
+        float mean = 0;
+        ASSERT_TRUE(kernel.weightedMean(depth, u, v, 1, TrilateralTerms::kAll, &mean));
+        ASSERT_EQ(row[u], mean) << u << ", " << v;  // bit for bit
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -29,6 +29,9 @@ enum class TrilateralTerms {
   kNoColor,      ///< f_s f_r: same side of the edges, any colour
   kColorOnly,    ///< f_s f_i: for a region closed by edges with no depth inside, the similar colour
   kSpatialOnly,  ///< f_s
+  /// kAll, or where no pixel of the window passes f_i, kNoColor: the hole filler's first two
+  /// choices from one sweep (the same result as kAll then kNoColor, at the cost of one).
+  kAllElseNoColor,
 };
 
 class TrilateralKernel {
@@ -44,6 +47,11 @@ class TrilateralKernel {
   /// (CV_32FC1; NaN = unknown, never used as q) with the given kernels. Returns false when no
   /// pixel of the window passes them (k_p = 0). p itself takes part when known (denoising).
   bool weightedMean(const cv::Mat& depth, int u, int v, int radius, TrilateralTerms terms, float* mean) const;
+
+  /// weightedMean(depth, u, v, 1, kAll, &out[u]) for every known pixel u of row v (the 3 x 3
+  /// denoising of valid pixels), other entries of out untouched: the same values, with the common
+  /// case (p inside the image and not on an edge: one ring, no paths to follow) inlined.
+  void weightedMeanRow3x3(const cv::Mat& depth, int v, float* out) const;
 
   /// Eq. 4.11: the non-edge 8-neighbour of (u, v) with the closest colour, or (u, v) itself when
   /// it is not an edge pixel or has no such neighbour.
@@ -63,7 +71,7 @@ class TrilateralKernel {
   int color_threshold_sq_;       ///< epsilon^2 in 8-bit units squared summed over channels
   std::vector<Offset> offsets_;  ///< ring order, up to max_radius + 1 (the surrogate shifts the origin)
   std::vector<double> spatial_;  ///< f_s by (du, dv) relative to p, (2 max_radius + 1)^2
-  template <bool kEdges, bool kColor, bool kBounds>
+  template <bool kEdges, bool kColor, bool kBounds, bool kFallback>
   bool sweep(const cv::Mat& depth, int u, int v, int radius, float* mean) const;
 
   cv::Mat rgb_, edges_;
