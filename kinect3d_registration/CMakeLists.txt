@@ -1,9 +1,12 @@
-# kinect3d_registration: features, SIFT + RANSAC coarse, ICP with the SIFT term (thesis 3.2.2).
+# kinect3d_registration: features, SIFT + RANSAC coarse, ICP with the SIFT term (thesis 3.2.2), loop closure and
+# global alignment (3.2.3).
 add_library(kinect3d_registration
   src/adaptive_outlier_rejection.cpp
   src/depth_noise_model.cpp
   src/fpfh_registration.cpp
+  src/global_alignment.cpp
   src/incremental_registration.cpp
+  src/loop_closure_detector.cpp
   src/partial_cloud.cpp
   src/rigid_ransac.cpp
   src/sift_icp.cpp
@@ -22,7 +25,9 @@ if(CATKIN_ENABLE_TESTING)
     test/adaptive_outlier_rejection_test.cpp
     test/depth_noise_model_test.cpp
     test/fpfh_registration_test.cpp
+    test/global_alignment_test.cpp
     test/incremental_registration_test.cpp
+    test/loop_closure_detector_test.cpp
     test/partial_cloud_test.cpp
     test/rigid_ransac_test.cpp
     test/sift_icp_test.cpp

@@ -1,0 +1,142 @@
+#include "kinect3d_registration/global_alignment.h"
+
+#include <gtest/gtest.h>
+
+#include "kinect3d_capture/builtin_objects.h"
+#include "kinect3d_capture/turntable_simulator.h"
+#include "synthetic_turntable.h"
+
+using namespace kinect3d;
+
+namespace {
+
+struct Scan {
+  std::vector<AlignmentView> views;
+  std::vector<Eigen::Matrix4d> truth;
+  Eigen::Vector3d centre;
+};
+
+/// A simulated 15-view Kinect v1 scan whose poses carry the drift of pairwise registration: each view
+/// turned a further `drift_deg` about a tilted axis through the object.
+Scan driftingScan(const std::string& object, double drift_deg, bool with_frames = true) {
+  TurntableSimulatorParams sim;
+  sim.views = 15;
+  const TurntableSimulator simulator(makeBuiltinObject(object), sim);
+  const PartialCloudBuilder builder;
+  Scan scan;
+  scan.centre = Eigen::Vector3d(0, 0, sim.distance);
+  const Eigen::Vector3d axis = Eigen::Vector3d(0.3, 1.0, 0.2).normalized();
+  for (int i = 0; i < 15; ++i) {
+    SimulatedView view = simulator.renderView(i);
+    view.frame.mask = view.gt_mask;
+    view.frame.view_id = i;
+    ViewCloud::Ptr cloud(new ViewCloud);
+    builder.compute(view.frame, *cloud);
+    const Eigen::Isometry3d drift = Eigen::Translation3d(scan.centre) *
+                                    Eigen::AngleAxisd(i * drift_deg * M_PI / 180.0, axis) *
+                                    Eigen::Translation3d(-scan.centre);
+    AlignmentView v;
+    v.view_id = i;
+    v.pose = (drift * view.pose).matrix();
+    v.cloud = cloud;
+    if (with_frames) v.frame = std::make_shared<RGBDFrame>(view.frame);
+    scan.views.push_back(v);
+    scan.truth.push_back(view.pose.matrix());
+  }
+  return scan;
+}
+
+double error(const Eigen::Matrix4d& pose, const Scan& scan, int i) {
+  double deg, m;
+  kinect3d_test::poseError(pose, scan.truth[i], scan.centre, deg, m);
+  return deg;
+}
+
+}  // namespace
+
+TEST(GlobalAlignment, InterpolationRunsFromIdentityToTheCorrection) {
+  Eigen::Matrix4d delta = Eigen::Matrix4d::Identity();
+  delta.block<3, 3>(0, 0) = Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  delta.block<3, 1>(0, 3) = Eigen::Vector3d(0.01, -0.02, 0.004);
+  EXPECT_TRUE((GlobalAlignment::interpolate(delta, 0.0).isIdentity(1e-12)));
+  EXPECT_TRUE((GlobalAlignment::interpolate(delta, 1.0).isApprox(delta, 1e-12)));
+  const Eigen::Matrix4d half = GlobalAlignment::interpolate(delta, 0.5);
+  EXPECT_NEAR(Eigen::AngleAxisd(Eigen::Matrix3d(half.block<3, 3>(0, 0))).angle(), 0.05, 1e-12);
+  EXPECT_TRUE((half.block<3, 1>(0, 3).isApprox(0.5 * delta.block<3, 1>(0, 3))));
+}
+
+TEST(GlobalAlignment, LoopWeightsFollowThePathLength) {
+  // Cameras 0..4 on a line, unevenly spaced (0, 1, 3, 6, 10): Eq. 3.3 gives the path fraction.
+  std::vector<Eigen::Matrix4d> poses(6, Eigen::Matrix4d::Identity());
+  const double x[] = {0, 1, 3, 6, 10, 11};
+  for (int i = 0; i < 6; ++i) poses[i](0, 3) = x[i];
+  std::vector<bool> registered(6, true);
+  std::vector<double> w = GlobalAlignment::loopWeights(poses, registered, 0, 4);
+  EXPECT_DOUBLE_EQ(w[0], 0.0);
+  EXPECT_DOUBLE_EQ(w[1], 0.1);
+  EXPECT_DOUBLE_EQ(w[2], 0.3);
+  EXPECT_DOUBLE_EQ(w[3], 0.6);
+  EXPECT_DOUBLE_EQ(w[4], 1.0);
+  EXPECT_DOUBLE_EQ(w[5], 1.0);  // after the loop's end: the whole correction
+  // A view that failed pairwise registration is no vertex: it keeps the place of the view before it.
+  registered[2] = false;
+  w = GlobalAlignment::loopWeights(poses, registered, 1, 4);
+  EXPECT_DOUBLE_EQ(w[0], 0.0);
+  EXPECT_DOUBLE_EQ(w[2], 0.0);
+  EXPECT_DOUBLE_EQ(w[3], 5.0 / 9.0);
+}
+
+TEST(GlobalAlignment, DriftingTexturedCylinderIsCorrectedByItsLoopClosure) {
+  // A textured cylinder: the surface alone cannot fix the turn about its axis, the SIFT pairs of the
+  // loop edge must.
+  const Scan scan = driftingScan("cylinder", 0.2);
+  const double before = error(scan.views[14].pose, scan, 14);
+  ASSERT_GT(before, 2.5);
+  GlobalAlignmentResult result;
+  GlobalAlignment().compute(scan.views, result);
+  ASSERT_TRUE(result.aligned) << result.status;
+  EXPECT_EQ(result.start_view, 0u);
+  EXPECT_EQ(result.end_view, 14u);
+  EXPECT_GT(result.sift_inliers, 12);
+  double worst = 0.0;
+  for (int i = 0; i < 15; ++i) worst = std::max(worst, error(result.poses[i], scan, i));
+  EXPECT_LT(error(result.poses[14], scan, 14), 0.4) << result.status;
+  EXPECT_LT(worst, 0.4 * before) << result.status;
+  EXPECT_TRUE(result.poses[0].isApprox(scan.views[0].pose));  // view 0 is the object frame
+}
+
+TEST(GlobalAlignment, DriftingBoxIsCorrectedWithAndWithoutColour) {
+  for (const bool colour : {true, false}) {
+    const Scan scan = driftingScan("box", 0.2, colour);
+    const double before = error(scan.views[14].pose, scan, 14);
+    GlobalAlignmentResult result;
+    GlobalAlignment().compute(scan.views, result);
+    ASSERT_TRUE(result.aligned) << result.status;
+    EXPECT_EQ(result.sift_inliers > 0, colour) << result.status;
+    // Geometry alone (the box's faces, Kinect v1 noise) registers the loop pair less precisely than
+    // with its SIFT pairs.
+    EXPECT_LT(error(result.poses[14], scan, 14), colour ? 0.4 : 0.4 * before) << result.status;
+    EXPECT_LT(error(result.poses[7], scan, 7), 0.5 * error(scan.views[7].pose, scan, 7)) << result.status;
+  }
+}
+
+TEST(GlobalAlignment, ACorrectionTooLargeForDriftLeavesThePosesAndSaysWhy) {
+  GlobalAlignmentParameters p;
+  p.max_correction_deg = 1.0;  // the drift below closes the loop with ~2.8 degrees
+  const Scan scan = driftingScan("box", 0.2, false);
+  GlobalAlignmentResult result;
+  GlobalAlignment(p).compute(scan.views, result);
+  EXPECT_FALSE(result.aligned);
+  EXPECT_NE(result.status.find("not drift"), std::string::npos) << result.status;
+  for (int i = 0; i < 15; ++i) EXPECT_TRUE(result.poses[i].isApprox(scan.views[i].pose));
+}
+
+TEST(GlobalAlignment, NoLoopClosureLeavesThePoses) {
+  Scan scan = driftingScan("box", 0.2, false);
+  scan.views.resize(8);
+  GlobalAlignmentResult result;
+  GlobalAlignment().compute(scan.views, result);
+  EXPECT_FALSE(result.aligned);
+  EXPECT_NE(result.status.find("no loop closure"), std::string::npos) << result.status;
+  for (int i = 0; i < 8; ++i) EXPECT_TRUE(result.poses[i].isApprox(scan.views[i].pose));
+}
