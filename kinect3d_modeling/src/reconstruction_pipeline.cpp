@@ -46,6 +46,7 @@ void ReconstructionPipeline::addView(const RGBDFrame& input, ViewOutcome& outcom
         // view out of it and say why.
         outcome.status = "segmentation failed: " + result.message;
         outcomes_.push_back(outcome);
+        frames_.emplace_back();
         return;
       }
       frame = std::move(segmented);
@@ -76,11 +77,32 @@ void ReconstructionPipeline::addView(const RGBDFrame& input, ViewOutcome& outcom
     outcome.milliseconds["registration"] = millisecondsSince(start);
     outcome.registered = outcome.registration.result.success;
     outcome.status = outcome.registration.result.status;
+    outcome.pose = outcome.registration.pose;
   } catch (const InputError& e) {
     outcome.registered = false;
     outcome.status = e.what();
   }
   outcomes_.push_back(outcome);
+  frames_.push_back(outcome.registered ? std::make_shared<const RGBDFrame>(std::move(frame)) : nullptr);
+}
+
+void ReconstructionPipeline::align(GlobalAlignmentResult& result) {
+  std::vector<AlignmentView> views;
+  std::vector<size_t> index;  // outcome of each alignment view
+  for (size_t i = 0; i < outcomes_.size(); ++i) {
+    const ViewOutcome& o = outcomes_[i];
+    if (!o.registration.cloud) continue;  // never reached registration (segmentation or input failed)
+    AlignmentView v;
+    v.view_id = o.view_id;
+    v.pose = o.registration.pose;
+    v.cloud = o.registration.cloud;
+    v.registered = o.registered;
+    v.frame = frames_[i];
+    views.push_back(v);
+    index.push_back(i);
+  }
+  GlobalAlignment(parameters_.alignment).compute(views, result);
+  for (size_t k = 0; k < index.size(); ++k) outcomes_[index[k]].pose = result.poses[k];
 }
 
 }  // namespace kinect3d

@@ -1,5 +1,5 @@
 // kinect3d reconstruct INPUT --out DIR: the whole method in one process over a views folder, TUM folder
-// or bag — segmentation, denoising, super-resolution, registration, fusion, MLS, meshing — writing
+// or bag — segmentation, denoising, super-resolution, registration, global alignment, fusion, MLS, meshing — writing
 // model.ply (coloured mesh), model_cloud.ply, poses.txt and report.json, and, where the input has
 // ground truth, the pose and surface errors.
 #include <cmath>
@@ -8,10 +8,10 @@
 #include <fstream>
 #include <iostream>
 
-#include <nlohmann/json.hpp>
 #include <pcl/io/obj_io.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
+#include <nlohmann/json.hpp>
 
 #include "cli/command.h"
 #include "kinect3d_capture/error.h"
@@ -34,6 +34,7 @@ double rotationErrorDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
 
 int runReconstruct(int argc, char** argv) {
   std::string input, out, segmentation, denoise_method, superres_method, target, coarse, fine, formats, reference;
+  bool global_alignment = true;
   int superres_factor = 1, every = 1;
   size_t max_views = 0;
   po::options_description options("reconstruct options");
@@ -45,14 +46,18 @@ int runReconstruct(int argc, char** argv) {
       "depth denoising: trilateral (thesis ch. 4), jbf, guided, bicubic, median, none")(
       "superres-factor", po::value(&superres_factor)->default_value(1), "depth super-resolution: 1 (off), 2, 4")(
       "superres-method", po::value(&superres_method)->default_value("edge"), "edge, bicubic, jbu, guided")(
-      "target", po::value(&target)->default_value("model"), "register each view against the model or the previous view")(
-      "coarse", po::value(&coarse)->default_value("sift"), "coarse registration: sift, fpfh, none")(
+      "target", po::value(&target)->default_value("model"),
+      "register each view against the model or the previous view")("coarse", po::value(&coarse)->default_value("sift"),
+                                                                   "coarse registration: sift, fpfh, none")(
       "fine", po::value(&fine)->default_value("icp-sift"), "fine registration: icp-sift, icp, point-to-plane")(
+      "global-alignment", po::value(&global_alignment)->default_value(true),
+      "loop closure and error distribution (thesis 3.2.3) after pairwise registration: true, false")(
       "views", po::value(&max_views)->default_value(0), "use at most this many views (0 = all)")(
       "every", po::value(&every)->default_value(1), "use every k-th frame of the input")(
       "formats", po::value(&formats)->default_value("ply"), "mesh formats, comma-separated: ply, obj, pcd")(
       "reference", po::value(&reference)->default_value(""),
-      "reference surface (PLY/OBJ, object frame, metres) to evaluate against; default: the views folder's reference.ply");
+      "reference surface (PLY/OBJ, object frame, metres) to evaluate against; default: the views folder's "
+      "reference.ply");
   po::positional_options_description pos;
   pos.add("input", 1);
   po::variables_map vm;
@@ -78,11 +83,15 @@ int runReconstruct(int argc, char** argv) {
               source->size(), out.c_str());
 
   ReconstructionPipeline pipeline(params);
-  std::vector<StampedPose> poses;
-  std::vector<ModelViewInput> model_views;
+  struct UsedView {
+    size_t frame = 0;
+    double stamp = 0.0;
+    std::optional<Eigen::Isometry3d> truth;  ///< relative to the first used view with ground truth
+    nlohmann::json json;
+  };
+  std::vector<UsedView> used_views;  // one per pipeline outcome
   nlohmann::json views_json = nlohmann::json::array();
   std::optional<Eigen::Isometry3d> gt0;
-  std::vector<double> rot_errors, trans_errors;
   size_t used = 0;
   for (size_t i = 0; i < source->size(); i += every) {
     if (max_views > 0 && used >= max_views) break;
@@ -98,39 +107,73 @@ int runReconstruct(int argc, char** argv) {
     ViewOutcome outcome;
     pipeline.addView(frame, outcome);
     const PairwiseResult& r = outcome.registration.result;
-    nlohmann::json v = {{"frame", i},
-                        {"view", outcome.view_id},
-                        {"registered", outcome.registered},
-                        {"status", outcome.status},
-                        {"sift_matches", r.sift_matches},
-                        {"ransac_inliers", r.ransac_inliers},
-                        {"coarse_method", r.coarse_method},
-                        {"icp_iterations", r.icp_iterations},
-                        {"fitness", r.fitness},
-                        {"rmse", r.rmse},
-                        {"milliseconds", outcome.milliseconds}};
-    const auto gt = source->groundTruth(i);
-    if (gt && !gt0) gt0 = *gt;
-    if (outcome.registered) {
-      StampedPose p;
-      p.stamp = frame.stamp;
-      p.pose = Eigen::Isometry3d(outcome.registration.pose);
-      poses.push_back(p);
-      model_views.push_back({outcome.registration.cloud, outcome.registration.pose});
-      if (gt && gt0) {
-        // Ground truth relative to the first used view, which is our `object` frame.
-        const Eigen::Isometry3d expected = gt0->inverse() * *gt;
-        const double rot = rotationErrorDeg(expected.rotation(), p.pose.rotation());
-        const double trans = 1000.0 * (expected.translation() - p.pose.translation()).norm();
-        v["rotation_error_deg"] = rot;
-        v["translation_error_mm"] = trans;
-        rot_errors.push_back(rot);
-        trans_errors.push_back(trans);
-      }
+    UsedView u;
+    u.frame = i;
+    u.stamp = frame.stamp;
+    u.json = {{"frame", i},
+              {"view", outcome.view_id},
+              {"registered", outcome.registered},
+              {"status", outcome.status},
+              {"sift_matches", r.sift_matches},
+              {"ransac_inliers", r.ransac_inliers},
+              {"coarse_method", r.coarse_method},
+              {"icp_iterations", r.icp_iterations},
+              {"fitness", r.fitness},
+              {"rmse", r.rmse},
+              {"milliseconds", outcome.milliseconds}};
+    // Ground truth relative to the first used view, which is our `object` frame.
+    if (const auto gt = source->groundTruth(i)) {
+      if (!gt0) gt0 = *gt;
+      u.truth = gt0->inverse() * *gt;
     }
+    used_views.push_back(std::move(u));
     std::printf("  view %3u: %-10s %s\n", outcome.view_id, outcome.registered ? "registered" : "NOT MERGED",
                 outcome.status.c_str());
-    views_json.push_back(v);
+  }
+
+  nlohmann::json alignment_json;
+  if (global_alignment) {
+    GlobalAlignmentResult alignment;
+    pipeline.align(alignment);
+    std::printf("global alignment: %s (%.0f ms)\n", alignment.status.c_str(), alignment.milliseconds);
+    alignment_json = {{"aligned", alignment.aligned},
+                      {"status", alignment.status},
+                      {"start_view", alignment.start_view},
+                      {"end_view", alignment.end_view},
+                      {"overlap", alignment.loop.overlap},
+                      {"sift_pairs", alignment.sift_inliers},
+                      {"rounds", alignment.iterations},
+                      {"converged", alignment.converged},
+                      {"correction_deg", alignment.correction_deg},
+                      {"milliseconds", alignment.milliseconds}};
+  }
+
+  std::vector<StampedPose> poses;
+  std::vector<ModelViewInput> model_views;
+  std::vector<double> rot_errors, trans_errors, pairwise_rot_errors;
+  for (size_t k = 0; k < used_views.size(); ++k) {
+    const ViewOutcome& outcome = pipeline.outcomes()[k];
+    UsedView& u = used_views[k];
+    if (outcome.registered) {
+      StampedPose p;
+      p.stamp = u.stamp;
+      p.pose = Eigen::Isometry3d(outcome.pose);
+      poses.push_back(p);
+      model_views.push_back({outcome.registration.cloud, outcome.pose});
+      if (u.truth) {
+        const double rot = rotationErrorDeg(u.truth->rotation(), p.pose.rotation());
+        const double trans = 1000.0 * (u.truth->translation() - p.pose.translation()).norm();
+        const double pairwise_rot =
+            rotationErrorDeg(u.truth->rotation(), outcome.registration.pose.topLeftCorner<3, 3>());
+        u.json["rotation_error_deg"] = rot;
+        u.json["translation_error_mm"] = trans;
+        u.json["pairwise_rotation_error_deg"] = pairwise_rot;
+        rot_errors.push_back(rot);
+        trans_errors.push_back(trans);
+        pairwise_rot_errors.push_back(pairwise_rot);
+      }
+    }
+    views_json.push_back(u.json);
   }
   const size_t registered = model_views.size();
   std::printf("registered %zu of %zu views\n", registered, used);
@@ -144,7 +187,9 @@ int runReconstruct(int argc, char** argv) {
                              {"target", target},
                              {"coarse", coarse},
                              {"fine", fine},
+                             {"global_alignment", global_alignment},
                              {"every", every}}},
+                           {"global_alignment", alignment_json},
                            {"views", views_json},
                            {"views_used", used},
                            {"views_registered", registered}};
@@ -186,8 +231,8 @@ int runReconstruct(int argc, char** argv) {
       ModelEvaluator().compute(*model.smoothed, loadMesh(reference), e);
       std::printf("against %s: RMSE %.3f mm (eq. 3.7), median %.3f mm, 95%% %.3f mm, completeness %.1f %%\n",
                   reference.c_str(), e.rmse_mm, e.median_mm, e.p95_mm, 100.0 * e.completeness);
-      report["evaluation"] = {{"reference", reference}, {"rmse_mm", e.rmse_mm},   {"mean_mm", e.mean_mm},
-                              {"median_mm", e.median_mm}, {"p95_mm", e.p95_mm}, {"completeness", e.completeness}};
+      report["evaluation"] = {{"reference", reference},   {"rmse_mm", e.rmse_mm}, {"mean_mm", e.mean_mm},
+                              {"median_mm", e.median_mm}, {"p95_mm", e.p95_mm},   {"completeness", e.completeness}};
     }
     for (const auto& p : written) std::printf("wrote %s\n", p.c_str());
   } else {
@@ -198,12 +243,21 @@ int runReconstruct(int argc, char** argv) {
       std::sort(v.begin(), v.end());
       return v[v.size() / 2];
     };
-    std::printf("pose error vs ground truth: median %.3f deg / %.3f mm, last view %.3f deg / %.3f mm\n",
-                median(rot_errors), median(trans_errors), rot_errors.back(), trans_errors.back());
+    const double worst = *std::max_element(rot_errors.begin(), rot_errors.end());
+    const double pairwise_worst = *std::max_element(pairwise_rot_errors.begin(), pairwise_rot_errors.end());
+    std::printf(
+        "pose error vs ground truth: median %.3f deg / %.3f mm, last view %.3f deg / %.3f mm, worst %.3f deg"
+        " (pairwise only: median %.3f deg, last %.3f deg, worst %.3f deg)\n",
+        median(rot_errors), median(trans_errors), rot_errors.back(), trans_errors.back(), worst,
+        median(pairwise_rot_errors), pairwise_rot_errors.back(), pairwise_worst);
     report["pose_error"] = {{"median_rotation_deg", median(rot_errors)},
                             {"median_translation_mm", median(trans_errors)},
                             {"last_rotation_deg", rot_errors.back()},
-                            {"last_translation_mm", trans_errors.back()}};
+                            {"last_translation_mm", trans_errors.back()},
+                            {"worst_rotation_deg", worst},
+                            {"pairwise_median_rotation_deg", median(pairwise_rot_errors)},
+                            {"pairwise_last_rotation_deg", pairwise_rot_errors.back()},
+                            {"pairwise_worst_rotation_deg", pairwise_worst}};
   }
   const std::string report_path = (fs::path(out) / "report.json").string();
   std::ofstream(report_path) << report.dump(2) << "\n";

@@ -1,9 +1,11 @@
 #pragma once
 // The per-view chain of the whole method in one process (what `kinect3d reconstruct` runs): green-screen
 // segmentation (3.2.1) -> depth denoising (ch. 4) -> depth super-resolution (ch. 5) -> incremental
-// pairwise registration (3.2.2). The nodes run the same stage libraries one per process; this class
-// only sequences them and keeps per-stage timings, so both give the same model for the same options.
+// pairwise registration (3.2.2) -> global alignment of the loop (3.2.3, align()). The nodes run the same stage
+// libraries one per process; this class only sequences them and keeps per-stage timings, so both give the same model
+// for the same options.
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -11,6 +13,7 @@
 #include "kinect3d_capture/rgbd_frame.h"
 #include "kinect3d_denoise/depth_denoiser.h"
 #include "kinect3d_denoise/depth_super_resolution.h"
+#include "kinect3d_registration/global_alignment.h"
 #include "kinect3d_registration/incremental_registration.h"
 
 namespace kinect3d {
@@ -34,14 +37,17 @@ struct ReconstructionPipelineParameters {
     return p;
   }();
   IncrementalRegistrationParameters registration;
+  GlobalAlignmentParameters alignment;
 };
 
 /// What happened to one view.
 struct ViewOutcome {
   uint32_t view_id = 0;
-  bool registered = false;   ///< Merged into the model.
-  std::string status;        ///< "ok", or what failed (segmentation, registration).
+  bool registered = false;  ///< Merged into the model.
+  std::string status;       ///< "ok", or what failed (segmentation, registration).
   RegisteredViewResult registration;
+  /// View -> object after global alignment (align()); the pairwise pose until then.
+  Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();
   std::map<std::string, double> milliseconds;  ///< per stage
 };
 
@@ -54,6 +60,10 @@ class ReconstructionPipeline {
   /// `outcome` (the view is kept out of the model) and the scan goes on.
   void addView(const RGBDFrame& frame, ViewOutcome& outcome);
 
+  /// Global alignment (3.2.3) of the views added so far: detects the loop closure, corrects the poses
+  /// of outcomes() (ViewOutcome::pose) and returns what it did; poses stay pairwise when it cannot.
+  void align(GlobalAlignmentResult& result);
+
   const IncrementalRegistration& registration() const { return registration_; }
   const std::vector<ViewOutcome>& outcomes() const { return outcomes_; }
 
@@ -64,6 +74,8 @@ class ReconstructionPipeline {
   DepthSuperResolution superres_;
   IncrementalRegistration registration_;
   std::vector<ViewOutcome> outcomes_;
+  /// The processed frame of each registered view (for the SIFT pairs of the loop edge), by outcome.
+  std::vector<std::shared_ptr<const RGBDFrame>> frames_;
 };
 
 }  // namespace kinect3d
