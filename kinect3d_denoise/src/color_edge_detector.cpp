@@ -34,26 +34,38 @@ struct ColorMoments {
 
 }  // namespace
 
+struct ColorEdgeDetector::Buffers {
+  cv::Mat color, regions, labels, gain;
+  NormalizedCannyBuffers canny;
+  std::vector<ColorMoments> moments;
+  std::vector<float> region_gain;
+};
+
 void ColorEdgeDetector::compute(const cv::Mat& rgb, const cv::Mat& holes, cv::Mat& edges) const {
   if (rgb.empty() || rgb.type() != CV_8UC3) throw InputError("colour edges: colour image must be CV_8UC3");
   if (!holes.empty() && (holes.type() != CV_8UC1 || holes.size() != rgb.size()))
     throw InputError("colour edges: hole mask must be CV_8UC1 of the colour image's size");
-  cv::Mat color;
+  Buffers& b = buffers_.get();
+  cv::Mat& color = b.color;
   rgb.convertTo(color, CV_32FC3, 1.0 / 255.0);
 
-  cv::Mat gain;
+  cv::Mat gain;  // empty: no adaptive threshold
   if (params_.adaptive_in_holes && !holes.empty() && cv::countNonZero(holes) > 0) {
     // 4.2.1: "a threshold value proportional to the variance of the pixel color values inside
     // the hole region". Each connected hole region (dilated so its rim counts) gets its own
     // threshold scale; it is applied as a gain on the gradient so one Canny pass does all regions.
     cv::Mat regions = holes;
-    if (params_.hole_region_dilation > 1)
+    if (params_.hole_region_dilation > 1) {
+      regions = b.regions;
       cv::dilate(holes, regions,
                  cv::getStructuringElement(cv::MORPH_RECT,
                                            cv::Size(params_.hole_region_dilation, params_.hole_region_dilation)));
-    cv::Mat labels;
+      b.regions = regions;
+    }
+    cv::Mat& labels = b.labels;
     const int count = cv::connectedComponents(regions, labels, 8, CV_32S);
-    std::vector<ColorMoments> moments(count);
+    std::vector<ColorMoments>& moments = b.moments;
+    moments.assign(count, ColorMoments());
     ColorMoments image_moments;
     for (int v = 0; v < color.rows; ++v) {
       const cv::Vec3f* c = color.ptr<cv::Vec3f>(v);
@@ -64,20 +76,22 @@ void ColorEdgeDetector::compute(const cv::Mat& rgb, const cv::Mat& holes, cv::Ma
       }
     }
     const double image_var = image_moments.variance();
-    std::vector<float> region_gain(count, 1.f);
+    std::vector<float>& region_gain = b.region_gain;
+    region_gain.assign(count, 1.f);
     for (int r = 1; r < count; ++r) {
       double scale = image_var > 0 ? params_.variance_scale * moments[r].variance() / image_var : 1.0;
       scale = std::clamp(scale, params_.min_threshold_scale, 1.0);
       region_gain[r] = static_cast<float>(1.0 / scale);
     }
-    gain.create(color.size(), CV_32FC1);
+    b.gain.create(color.size(), CV_32FC1);
+    gain = b.gain;
     for (int v = 0; v < color.rows; ++v) {
       const int* l = labels.ptr<int>(v);
       float* g = gain.ptr<float>(v);
       for (int u = 0; u < color.cols; ++u) g[u] = region_gain[l[u]];
     }
   }
-  normalizedCanny(color, params_.canny, edges, gain);
+  normalizedCanny(color, params_.canny, edges, gain, &b.canny);
 }
 
 }  // namespace kinect3d

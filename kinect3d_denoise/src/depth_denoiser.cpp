@@ -76,6 +76,13 @@ std::vector<DenoiseParamRef> denoiseParamTable(DepthDenoiserParams& p) {
   };
 }
 
+struct DepthDenoiser::Buffers {
+  cv::Mat region, clean_edges, denoised;
+  DepthEdgeExtractor edges;
+  HomogeneousRegionDenoiser denoiser;
+  TrilateralHoleFiller filler;
+};
+
 void DepthDenoiser::compute(const cv::Mat& rgb, const cv::Mat& depth_m, const cv::Mat& mask, cv::Mat& depth_out,
                             cv::Mat* edges) const {
   if (depth_m.empty() || depth_m.type() != CV_32FC1) throw InputError("denoise: depth must be CV_32FC1 metres");
@@ -88,26 +95,34 @@ void DepthDenoiser::compute(const cv::Mat& rgb, const cv::Mat& depth_m, const cv
                            method == DenoiseMethod::kGuided;
   if (needs_color && rgb.empty()) throw InputError("denoise: method '" + toString(method) + "' needs the colour image");
 
+  Buffers& b = buffers_.get();
   cv::Mat region;
   if (!mask.empty()) {
     const int k = std::max(1, params_.mask_dilation);
-    cv::dilate(mask, region, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
+    cv::dilate(mask, b.region, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
+    region = b.region;
   }
   cv::Mat clean_edges;
   if (method == DenoiseMethod::kTrilateral || edges) {
     DepthEdgeParams edge_params = params_.edges;
     edge_params.noisy_depth.canny = edge_params.color.canny;  // 4.2.2: "Canny with the same settings"
-    DepthEdgeExtractor(edge_params).compute(rgb, depth_m, clean_edges);
+    b.edges.setParams(edge_params);
+    b.edges.compute(rgb, depth_m, b.clean_edges);
+    clean_edges = b.clean_edges;
   }
-  cv::Mat result;
+  cv::Mat result;  // a new image: the caller keeps it while this denoiser moves on to the next frame
   switch (method) {
     case DenoiseMethod::kTrilateral: {
       cv::Mat source = depth_m;
       HomogeneousRegionDenoiserParams denoise = params_.denoise;
       denoise.kernel = params_.fill.kernel;  // one sigma_d / epsilon for Eq. 4.8 wherever it is used
-      if (params_.denoise_valid && denoise.window > 1)
-        HomogeneousRegionDenoiser(denoise).compute(rgb, depth_m, clean_edges, source);
-      TrilateralHoleFiller(params_.fill).compute(rgb, source, clean_edges, result, region);
+      if (params_.denoise_valid && denoise.window > 1) {
+        b.denoiser.setParams(denoise);
+        b.denoiser.compute(rgb, depth_m, clean_edges, b.denoised);
+        source = b.denoised;
+      }
+      b.filler.setParams(params_.fill);
+      b.filler.compute(rgb, source, clean_edges, result, region);
       break;
     }
     case DenoiseMethod::kJointBilateral:
@@ -128,7 +143,7 @@ void DepthDenoiser::compute(const cv::Mat& rgb, const cv::Mat& depth_m, const cv
   }
   if (!mask.empty()) result.setTo(std::numeric_limits<float>::quiet_NaN(), mask == 0);
   depth_out = result;
-  if (edges) *edges = clean_edges;
+  if (edges) *edges = clean_edges.empty() ? cv::Mat() : clean_edges.clone();  // the caller's own copy
 }
 
 void DepthDenoiser::compute(const RGBDFrame& in, RGBDFrame& out, cv::Mat* edges) const {

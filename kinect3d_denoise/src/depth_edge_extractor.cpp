@@ -22,10 +22,19 @@ cv::Rect window(int u, int v, int h, const cv::Size& size) {
 
 }  // namespace
 
+struct DepthEdgeExtractor::Buffers {
+  DepthEdgeResult result;  ///< of compute(rgb, depth, edges)
+  cv::Mat holes, hole_weight, non_hole, non_hole_integral, flagged, labels;
+  std::vector<cv::Point> false_edges, flagged_points;
+  std::vector<uint8_t> region_flagged;
+  NoisyDepthEdgeDetector noisy_depth;
+  ColorEdgeDetector color;
+};
+
 void DepthEdgeExtractor::compute(const cv::Mat& rgb, const cv::Mat& depth_m, cv::Mat& edges) const {
-  DepthEdgeResult result;
+  DepthEdgeResult& result = buffers_.get().result;
   compute(rgb, depth_m, result);
-  edges = result.edges;
+  result.edges.copyTo(edges);  // the caller's own image: the buffers are rewritten by the next call
 }
 
 void DepthEdgeExtractor::compute(const cv::Mat& rgb, const cv::Mat& depth_m, DepthEdgeResult& result) const {
@@ -36,28 +45,36 @@ void DepthEdgeExtractor::compute(const cv::Mat& rgb, const cv::Mat& depth_m, Dep
   if (p.hole_window < 1 || p.hole_window % 2 == 0 || p.plane_window < 3 || p.plane_window % 2 == 0)
     throw InputError("depth edges: hole_window and plane_window must be odd");
 
-  cv::Mat holes(depth_m.size(), CV_8UC1);
+  Buffers& b = buffers_.get();
+  cv::Mat& holes = b.holes;
+  holes.create(depth_m.size(), CV_8UC1);
   for (int v = 0; v < depth_m.rows; ++v) {
     const float* z = depth_m.ptr<float>(v);
     uint8_t* h = holes.ptr<uint8_t>(v);
     for (int u = 0; u < depth_m.cols; ++u) h[u] = isHole(z[u]) ? 255 : 0;
   }
 
-  NoisyDepthEdgeDetector(p.noisy_depth).compute(depth_m, result.noisy_depth_edges);
-  if (!rgb.empty())
-    ColorEdgeDetector(p.color).compute(rgb, holes, result.color_edges);
-  else
-    result.color_edges = cv::Mat::zeros(depth_m.size(), CV_8UC1);
+  b.noisy_depth.setParams(p.noisy_depth);
+  b.noisy_depth.compute(depth_m, result.noisy_depth_edges);
+  if (!rgb.empty()) {
+    b.color.setParams(p.color);
+    b.color.compute(rgb, holes, result.color_edges);
+  } else {
+    result.color_edges.create(depth_m.size(), CV_8UC1);
+    result.color_edges.setTo(0);
+  }
 
   // Eq. 4.1: E1(p) = E_in(p) and sum_q G_q * I_q < th, G an m x m Gaussian (sigma_m) summing to 1.
   // Outside the image counts as non-hole (MATLAB's zero padding).
-  cv::Mat hole_weight;
+  cv::Mat& hole_weight = b.hole_weight;
   holes.convertTo(hole_weight, CV_32F, 1.0 / 255.0);
   cv::GaussianBlur(hole_weight, hole_weight, cv::Size(p.hole_window, p.hole_window), p.hole_sigma, p.hole_sigma,
                    cv::BORDER_CONSTANT);
   const cv::Mat& e_in = result.noisy_depth_edges;
-  result.boundary_edges = cv::Mat::zeros(depth_m.size(), CV_8UC1);
-  std::vector<cv::Point> false_edges;
+  result.boundary_edges.create(depth_m.size(), CV_8UC1);
+  result.boundary_edges.setTo(0);
+  std::vector<cv::Point>& false_edges = b.false_edges;
+  false_edges.clear();
   for (int v = 0; v < depth_m.rows; ++v) {
     const uint8_t* e = e_in.ptr<uint8_t>(v);
     const float* w = hole_weight.ptr<float>(v);
@@ -77,15 +94,19 @@ void DepthEdgeExtractor::compute(const cv::Mat& rgb, const cv::Mat& depth_m, Dep
   // the moments (O(1) per window); the variance of |distance| needs one pass over the window.
   // The window grows until it is 80% non-hole (integral image of the non-hole mask, O(1) per size);
   // then one pass over it accumulates the normal equations and a second the distances.
-  cv::Mat non_hole_integral;
-  cv::integral(holes == 0, non_hole_integral, CV_32S);
+  cv::Mat& non_hole_integral = b.non_hole_integral;
+  cv::compare(holes, 0, b.non_hole, cv::CMP_EQ);
+  cv::integral(b.non_hole, non_hole_integral, CV_32S);
   auto box = [&](const cv::Rect& r) {
     const cv::Mat& s = non_hole_integral;
     return s.at<int>(r.y + r.height, r.x + r.width) - s.at<int>(r.y, r.x + r.width) - s.at<int>(r.y + r.height, r.x) +
            s.at<int>(r.y, r.x);
   };
-  cv::Mat flagged = cv::Mat::zeros(depth_m.size(), CV_8UC1);
-  std::vector<cv::Point> flagged_points;
+  cv::Mat& flagged = b.flagged;
+  flagged.create(depth_m.size(), CV_8UC1);
+  flagged.setTo(0);
+  std::vector<cv::Point>& flagged_points = b.flagged_points;
+  flagged_points.clear();
   for (const cv::Point& e : false_edges) {
     cv::Rect win;
     double n = 0;
@@ -153,9 +174,10 @@ void DepthEdgeExtractor::compute(const cv::Mat& rgb, const cv::Mat& depth_m, Dep
 
   // J: the hole regions (8-connected) that a flagged false edge borders, plus the flagged pixels:
   // "a binary mask for the depth hole regions which contain ... true object boundaries".
-  cv::Mat labels;
+  cv::Mat& labels = b.labels;
   const int count = cv::connectedComponents(holes, labels, 8, CV_32S);
-  std::vector<uint8_t> region_flagged(count, 0);
+  std::vector<uint8_t>& region_flagged = b.region_flagged;
+  region_flagged.assign(count, 0);
   for (const cv::Point& e : flagged_points) {
     for (int dv = -1; dv <= 1; ++dv)
       for (int du = -1; du <= 1; ++du) {
@@ -165,7 +187,7 @@ void DepthEdgeExtractor::compute(const cv::Mat& rgb, const cv::Mat& depth_m, Dep
         if (l > 0) region_flagged[l] = 1;
       }
   }
-  result.boundary_holes = flagged.clone();
+  flagged.copyTo(result.boundary_holes);
   for (int v = 0; v < labels.rows; ++v) {
     const int* l = labels.ptr<int>(v);
     uint8_t* j = result.boundary_holes.ptr<uint8_t>(v);

@@ -2,10 +2,16 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "kinect3d_capture/error.h"
 
 namespace kinect3d {
+
+struct HomogeneousRegionDenoiser::Buffers {
+  cv::Mat source;
+  std::unique_ptr<TrilateralKernel> kernel;
+};
 
 void HomogeneousRegionDenoiser::compute(const cv::Mat& rgb, const cv::Mat& depth_m, const cv::Mat& edges,
                                         cv::Mat& denoised) const {
@@ -16,16 +22,20 @@ void HomogeneousRegionDenoiser::compute(const cv::Mat& rgb, const cv::Mat& depth
     throw InputError("denoising: edge image must be CV_8UC1 of the depth image's size");
   if (params_.window < 1 || params_.window % 2 == 0) throw InputError("denoising: window must be odd");
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  cv::Mat source(depth_m.size(), CV_32FC1);
+  Buffers& b = buffers_.get();
+  cv::Mat& source = b.source;  // the input with holes as NaN (denoised may be depth_m itself)
+  source.create(depth_m.size(), CV_32FC1);
   for (int v = 0; v < depth_m.rows; ++v) {
     const float* in = depth_m.ptr<float>(v);
     float* out = source.ptr<float>(v);
     for (int u = 0; u < depth_m.cols; ++u) out[u] = (std::isfinite(in[u]) && in[u] > 0.f) ? in[u] : nan;
   }
-  denoised = source.clone();
+  source.copyTo(denoised);  // OpenCV's output convention: denoised's buffer is reused when it fits
   const int r = params_.window / 2;
   if (r == 0) return;
-  TrilateralKernel kernel(params_.kernel, r);
+  if (!b.kernel || !b.kernel->builtFor(params_.kernel, r))
+    b.kernel = std::make_unique<TrilateralKernel>(params_.kernel, r);
+  TrilateralKernel& kernel = *b.kernel;
   kernel.setImages(rgb, edges);
   for (int v = 0; v < source.rows; ++v) {
     const float* in = source.ptr<float>(v);

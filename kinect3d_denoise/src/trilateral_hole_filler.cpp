@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -21,6 +22,13 @@ class BucketQueue {
  public:
   static constexpr int kBuckets = 1024;
   BucketQueue() : buckets_(kBuckets), heads_(kBuckets, 0) {}
+  void clear() {
+    for (int b = 0; b < kBuckets; ++b) {
+      buckets_[b].clear();
+      heads_[b] = 0;
+    }
+    std::fill(std::begin(occupied_), std::end(occupied_), 0);
+  }
   void push(double fraction, int index, uint32_t stamp) {
     const int b = std::clamp(static_cast<int>(fraction * (kBuckets - 1) + 0.5), 0, kBuckets - 1);
     buckets_[b].push_back({index, stamp});
@@ -66,7 +74,12 @@ class BucketQueue {
 /// every pop of Algorithm 4.1 cheap, and marking a filled pixel is one bit.
 class KnownBits {
  public:
-  KnownBits(int cols, int rows) : cols_(cols), words_((cols + 63) / 64), bits_(size_t(words_) * rows, 0) {}
+  /// All unknown, cols x rows.
+  void reset(int cols, int rows) {
+    cols_ = cols;
+    words_ = (cols + 63) / 64;
+    bits_.assign(size_t(words_) * rows, 0);
+  }
   void set(int u, int v) { bits_[size_t(v) * words_ + (u >> 6)] |= uint64_t(1) << (u & 63); }
   bool test(int u, int v) const { return (bits_[size_t(v) * words_ + (u >> 6)] >> (u & 63)) & 1; }
   /// Known pixels in columns [x0, x1] of rows [y0, y1] (inclusive, inside the image).
@@ -88,11 +101,21 @@ class KnownBits {
   }
 
  private:
-  int cols_, words_;
+  int cols_ = 0, words_ = 0;
   std::vector<uint64_t> bits_;
 };
 
 }  // namespace
+
+struct TrilateralHoleFiller::Buffers {
+  std::vector<uint8_t> state, radius;
+  std::vector<uint32_t> stamp;
+  std::vector<int> count, cell_known;
+  KnownBits known;
+  BucketQueue queue;
+  cv::Mat not_edge, cells;
+  std::unique_ptr<TrilateralKernel> kernel;
+};
 
 void TrilateralHoleFiller::compute(const cv::Mat& rgb, const cv::Mat& depth_m, const cv::Mat& edges, cv::Mat& filled,
                                    const cv::Mat& fill_region) const {
@@ -119,20 +142,27 @@ void TrilateralHoleFiller::compute(const cv::Mat& rgb, const cv::Mat& depth_m, c
   }
 
   const int r0 = p.initial_window / 2, r_max = p.max_window / 2, r_step = p.window_step / 2;
-  TrilateralKernel kernel(p.kernel, r_max);
+  Buffers& b = buffers_.get();
+  if (!b.kernel || !b.kernel->builtFor(p.kernel, r_max)) b.kernel = std::make_unique<TrilateralKernel>(p.kernel, r_max);
+  TrilateralKernel& kernel = *b.kernel;
   kernel.setImages(rgb, edges);
 
   // Per-pixel bookkeeping of Algorithm 4.1: the pixel's current window half-size and a stamp that
   // invalidates its older queue entries when it is re-keyed.
   enum : uint8_t { kKnown = 0, kHole = 1, kDeferred = 2, kIgnored = 3 };
   const int total = cols * rows;
-  std::vector<uint8_t> state(total, kKnown);
-  std::vector<uint8_t> radius(total, static_cast<uint8_t>(r0));
-  std::vector<uint32_t> stamp(total, 0);
+  std::vector<uint8_t>& state = b.state;
+  state.assign(total, kKnown);
+  std::vector<uint8_t>& radius = b.radius;
+  radius.assign(total, static_cast<uint8_t>(r0));
+  std::vector<uint32_t>& stamp = b.stamp;
+  stamp.assign(total, 0);
   // Known pixels in each hole pixel's window as last counted, plus one per filled 8-neighbour since:
   // a lower bound (fills farther inside a grown window are not added), recounted when popped.
-  std::vector<int> count(total, 0);
-  KnownBits known(cols, rows);
+  std::vector<int>& count = b.count;
+  count.assign(total, 0);
+  KnownBits& known = b.known;
+  known.reset(cols, rows);
   for (int v = 0; v < rows; ++v) {
     const float* d = filled.ptr<float>(v);
     const uint8_t* region = fill_region.empty() ? nullptr : fill_region.ptr<uint8_t>(v);
@@ -161,16 +191,20 @@ void TrilateralHoleFiller::compute(const cv::Mat& rgb, const cv::Mat& depth_m, c
   // holds no known pixel every f_r mean fails, and the sweep is skipped (the outcome is the same:
   // the window grows or p waits). Edge-dense hole regions (a textured registration border) are
   // mostly such cells, and their failing sweeps over the largest window were most of the work.
-  cv::Mat cells;
+  cv::Mat& cells = b.cells;
   int cell_count = 1;
   if (!edges.empty()) {
-    cell_count = cv::connectedComponents(edges == 0, cells, 8, CV_32S);
+    cv::compare(edges, 0, b.not_edge, cv::CMP_EQ);
+    cell_count = cv::connectedComponents(b.not_edge, cells, 8, CV_32S);
   } else {
-    cells = cv::Mat::ones(depth_m.size(), CV_32S);
+    cells.create(depth_m.size(), CV_32S);
+    cells.setTo(1);
     cell_count = 2;
   }
-  const int* cell = cells.ptr<int>();  // continuous: created above
-  std::vector<int> cell_known(cell_count, 0);
+  CV_Assert(cells.isContinuous());
+  const int* cell = cells.ptr<int>();
+  std::vector<int>& cell_known = b.cell_known;
+  cell_known.assign(cell_count, 0);
   for (int j = 0; j < total; ++j)
     if (state[j] == kKnown && cell[j] > 0) ++cell_known[cell[j]];
   auto cellMayReachKnown = [&](int j) {
@@ -184,7 +218,8 @@ void TrilateralHoleFiller::compute(const cv::Mat& rgb, const cv::Mat& depth_m, c
   };
 
   // Initialization: every hole pixel into Q, decreasing order of the known fraction of its window.
-  BucketQueue queue;
+  BucketQueue& queue = b.queue;
+  queue.clear();
   for (int i = 0; i < total; ++i)
     if (state[i] == kHole) queue.push(recount(i), i, stamp[i]);
 

@@ -57,7 +57,10 @@ void TrilateralKernel::setImages(const cv::Mat& rgb, const cv::Mat& edges) {
   CV_Assert(edges.empty() || edges.type() == CV_8UC1);
   rgb_ = rgb;
   edges_ = edges;
-  if (!edges_.empty()) cv::integral(edges_ != 0, edge_integral_, CV_32S);
+  if (!edges_.empty()) {
+    cv::compare(edges_, 0, edge_mask_, cv::CMP_NE);
+    cv::integral(edge_mask_, edge_integral_, CV_32S);
+  }
 }
 
 cv::Point TrilateralKernel::surrogate(int u, int v) const {

@@ -37,5 +37,17 @@ TEST(ColorEdges, FaintEdgeIsFoundInsideAHoleOnly) {
   EXPECT_EQ(cv::countNonZero(edges.colRange(38, 42)), 0);
 }
 
+TEST(ColorEdges, HoleMaskIsLeftAsItWas) {
+  // The hole regions are dilated for the variance (hole_region_dilation); that must not write into
+  // the caller's mask, which the clean-edge step uses afterwards as I of Eq. 4.1 and for J.
+  const cv::Mat rgb = faintAndStrong();
+  cv::Mat holes = cv::Mat::zeros(rgb.size(), CV_8UC1);
+  holes(cv::Rect(30, 5, 20, 20)).setTo(255);
+  const cv::Mat before = holes.clone();
+  cv::Mat edges;
+  ColorEdgeDetector().compute(rgb, holes, edges);
+  EXPECT_EQ(cv::countNonZero(holes != before), 0);
+}
+
 }  // namespace
 }  // namespace kinect3d

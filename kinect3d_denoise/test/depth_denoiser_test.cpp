@@ -3,6 +3,8 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -39,6 +41,52 @@ TEST(DepthDenoiser, EveryMethodFillsAndNoneDoesNot) {
     else
       EXPECT_EQ(holes, 0) << toString(m);
   }
+}
+
+// A scene with a foreground square in front of a slanted background, a shadow hole left of it,
+// random holes, two colours and some texture; `shift` moves the square so frames differ.
+void shadowScene(int size, int shift, cv::Mat* rgb, cv::Mat* depth) {
+  *rgb = cv::Mat(size, size, CV_8UC3);
+  *depth = cv::Mat(size, size, CV_32FC1);
+  cv::RNG rng(3 + shift);
+  const cv::Rect square(size / 3 + shift, size / 4, size / 3, size / 2);
+  for (int v = 0; v < size; ++v)
+    for (int u = 0; u < size; ++u) {
+      const bool fg = square.contains(cv::Point(u, v));
+      depth->at<float>(v, u) = fg ? 1.0f : 2.0f + 0.002f * u;
+      const int c = (fg ? 180 : 60) + rng.uniform(0, 12);
+      rgb->at<cv::Vec3b>(v, u) = cv::Vec3b(c, c / 2, 255 - c);
+      if (rng.uniform(0.f, 1.f) < 0.03f) depth->at<float>(v, u) = kNaN;
+    }
+  (*depth)(cv::Rect(square.x - 5, square.y, 5, square.height)).setTo(kNaN);  // the shadow
+}
+
+TEST(DepthDenoiser, OneDenoiserOverAStreamGivesWhatFreshOnesGive) {
+  // Buffers are kept from frame to frame (and across a size change): each result must be what a
+  // new denoiser computes, and earlier results must not be overwritten by later frames.
+  DepthDenoiser stream;
+  std::vector<cv::Mat> kept;
+  const std::vector<std::pair<int, int>> frames = {{64, 0}, {64, 5}, {48, 2}, {64, 0}};
+  for (const auto& [size, shift] : frames) {
+    cv::Mat rgb, depth, out, edges, fresh_out, fresh_edges;
+    shadowScene(size, shift, &rgb, &depth);
+    stream.compute(rgb, depth, cv::Mat(), out, &edges);
+    DepthDenoiser().compute(rgb, depth, cv::Mat(), fresh_out, &fresh_edges);
+    ASSERT_EQ(kinect3d_test::nanCount(out), kinect3d_test::nanCount(fresh_out));
+    EXPECT_EQ(cv::countNonZero((out != fresh_out) & (fresh_out == fresh_out)), 0) << size << " " << shift;
+    EXPECT_EQ(cv::countNonZero(edges != fresh_edges), 0);
+    kept.push_back(out);
+  }
+  cv::Mat rgb, depth, again;
+  shadowScene(64, 0, &rgb, &depth);
+  DepthDenoiser().compute(rgb, depth, cv::Mat(), again);
+  EXPECT_EQ(cv::countNonZero((kept.front() != again) & (again == again)), 0);  // frame 1 untouched
+  // A copy of a denoiser has buffers of its own: both give the same answer.
+  DepthDenoiser copy = stream;
+  cv::Mat a, b;
+  copy.compute(rgb, depth, cv::Mat(), a);
+  stream.compute(rgb, depth, cv::Mat(), b);
+  EXPECT_EQ(cv::countNonZero((a != b) & (a == a)), 0);
 }
 
 TEST(DepthDenoiser, WithAMaskFillsInsideItsDilationAndReturnsDepthMasked) {

@@ -207,6 +207,15 @@ int runBenchDenoise(int argc, char** argv) {
   }
   std::map<std::string, Timing> kinect_ms;
   if (!kinect.empty()) {
+    // One denoiser per method for the whole run, as the node keeps one for its stream of frames:
+    // the trilateral method's buffers are then allocated by the first frame only.
+    std::map<DenoiseMethod, DepthDenoiser> denoisers;
+    Timing first_frame;  // the trilateral method's first frame, which allocates its buffers
+    for (DenoiseMethod method : methods) {
+      DepthDenoiserParams params = base;
+      params.method = method;
+      denoisers[method].setParams(params);
+    }
     const cv::Mat depth = depthToMetres(readSingleChannelImage(kinect + "_depth.tiff"), kinect + "_depth.tiff");
     const cv::Mat rgb = readColorImage(kinect + "_rgb.tiff");
     std::printf(
@@ -216,13 +225,12 @@ int runBenchDenoise(int argc, char** argv) {
     // from second to second, and the minimum is the run least disturbed by it.
     for (int rep = 0; rep < std::max(1, repeat); ++rep) {
       for (DenoiseMethod method : methods) {
-        DepthDenoiserParams params = base;
-        params.method = method;
         cv::Mat out;
-        const Timing t = timeOf([&] { DepthDenoiser(params).compute(rgb, depth, cv::Mat(), out); });
+        const Timing t = timeOf([&] { denoisers[method].compute(rgb, depth, cv::Mat(), out); });
         auto it = kinect_ms.find(toString(method));
         if (it == kinect_ms.end()) {
           kinect_ms[toString(method)] = t;
+          if (method == DenoiseMethod::kTrilateral) first_frame = t;
         } else {
           it->second.wall_ms = std::min(it->second.wall_ms, t.wall_ms);
           it->second.cpu_ms = std::min(it->second.cpu_ms, t.cpu_ms);
@@ -233,6 +241,8 @@ int runBenchDenoise(int argc, char** argv) {
       const Timing& t = kinect_ms[toString(method)];
       std::printf("  %-11s %8.1f ms wall %8.1f ms cpu\n", toString(method).c_str(), t.wall_ms, t.cpu_ms);
     }
+    std::printf("  (trilateral's first frame, allocating its buffers: %.1f ms wall %.1f ms cpu)\n", first_frame.wall_ms,
+                first_frame.cpu_ms);
     std::printf("  trilateral / guided: %.2f wall, %.2f cpu   (target: trilateral <= 33 ms)\n",
                 kinect_ms["trilateral"].wall_ms / kinect_ms["guided"].wall_ms,
                 kinect_ms["trilateral"].cpu_ms / kinect_ms["guided"].cpu_ms);

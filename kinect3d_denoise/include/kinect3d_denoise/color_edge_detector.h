@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 
 #include "kinect3d_denoise/normalized_canny.h"
+#include "kinect3d_denoise/scratch.h"
 
 namespace kinect3d {
 
@@ -34,7 +35,9 @@ class ColorEdgeDetector {
   void compute(const cv::Mat& rgb, const cv::Mat& holes, cv::Mat& edges) const;
 
  private:
+  struct Buffers;
   ColorEdgeParams params_;
+  Scratch<Buffers> buffers_;
 };
 
 }  // namespace kinect3d

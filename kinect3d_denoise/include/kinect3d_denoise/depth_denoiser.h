@@ -16,6 +16,7 @@
 #include "kinect3d_denoise/homogeneous_region_denoiser.h"
 #include "kinect3d_denoise/joint_bilateral_hole_filler.h"
 #include "kinect3d_denoise/median_hole_filler.h"
+#include "kinect3d_denoise/scratch.h"
 #include "kinect3d_denoise/trilateral_hole_filler.h"
 
 namespace kinect3d {
@@ -52,6 +53,9 @@ struct DenoiseParamRef {
 /// Every numeric / boolean parameter of `params` (the method is a string, see toString()).
 std::vector<DenoiseParamRef> denoiseParamTable(DepthDenoiserParams& params);
 
+/// Keep one DepthDenoiser for a stream of frames: the trilateral method's intermediate images and
+/// bookkeeping are kept from one compute() to the next (see scratch.h), which at 640x480 is a good
+/// part of its time. One object must not compute on two threads at once; copies are independent.
 class DepthDenoiser {
  public:
   DepthDenoiser() = default;
@@ -69,7 +73,9 @@ class DepthDenoiser {
   void compute(const RGBDFrame& in, RGBDFrame& out, cv::Mat* edges = nullptr) const;
 
  private:
+  struct Buffers;
   DepthDenoiserParams params_;
+  Scratch<Buffers> buffers_;
 };
 
 }  // namespace kinect3d

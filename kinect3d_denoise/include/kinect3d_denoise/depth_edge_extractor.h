@@ -13,6 +13,7 @@
 
 #include "kinect3d_denoise/color_edge_detector.h"
 #include "kinect3d_denoise/noisy_depth_edge_detector.h"
+#include "kinect3d_denoise/scratch.h"
 
 namespace kinect3d {
 
@@ -68,11 +69,14 @@ class DepthEdgeExtractor {
   /// rgb: CV_8UC3 (RGB order) of the same size as depth_m: CV_32FC1, NaN (or <= 0) = hole.
   /// edges: CV_8UC1, 255 on the clean depth edges E. Throws InputError on bad input.
   void compute(const cv::Mat& rgb, const cv::Mat& depth_m, cv::Mat& edges) const;
-  /// Same, keeping every intermediate image.
+  /// Same, keeping every intermediate image (written into result's images where they already
+  /// have the right size and type).
   void compute(const cv::Mat& rgb, const cv::Mat& depth_m, DepthEdgeResult& result) const;
 
  private:
+  struct Buffers;
   DepthEdgeParams params_;
+  Scratch<Buffers> buffers_;  ///< intermediate images and the two detectors, reused across calls
 };
 
 }  // namespace kinect3d

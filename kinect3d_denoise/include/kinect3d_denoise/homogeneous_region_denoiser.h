@@ -5,6 +5,7 @@
 // the other side of a clean depth edge out of the mean: object boundaries do not move.
 #include <opencv2/core.hpp>
 
+#include "kinect3d_denoise/scratch.h"
 #include "kinect3d_denoise/trilateral_kernel.h"
 
 namespace kinect3d {
@@ -22,11 +23,14 @@ class HomogeneousRegionDenoiser {
   const HomogeneousRegionDenoiserParams& params() const { return params_; }
 
   /// rgb: CV_8UC3 or empty; depth_m: CV_32FC1, NaN = hole (holes stay NaN and are never used);
-  /// edges: CV_8UC1 clean depth edges E or empty. denoised: CV_32FC1 (may be depth_m itself).
+  /// edges: CV_8UC1 clean depth edges E or empty. denoised: CV_32FC1 (may be depth_m itself; its
+  /// buffer is written into when it has the right size and type, as OpenCV outputs are).
   void compute(const cv::Mat& rgb, const cv::Mat& depth_m, const cv::Mat& edges, cv::Mat& denoised) const;
 
  private:
+  struct Buffers;
   HomogeneousRegionDenoiserParams params_;
+  Scratch<Buffers> buffers_;
 };
 
 }  // namespace kinect3d

@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 
 #include "kinect3d_denoise/normalized_canny.h"
+#include "kinect3d_denoise/scratch.h"
 
 namespace kinect3d {
 
@@ -24,7 +25,9 @@ class NoisyDepthEdgeDetector {
   void compute(const cv::Mat& depth_m, cv::Mat& edges) const;
 
  private:
+  struct Buffers;
   NoisyDepthEdgeParams params_;
+  Scratch<Buffers> buffers_;
 };
 
 }  // namespace kinect3d

@@ -13,11 +13,17 @@ struct NormalizedCannyParams {
   double high_threshold = 0.1;  ///< Hysteresis high threshold, fraction of the maximum gradient.
 };
 
+/// Intermediate images of normalizedCanny(), kept by a caller that runs it on a stream of frames
+/// of one size so they are allocated once.
+struct NormalizedCannyBuffers {
+  cv::Mat smoothed, dx, dy, dx16, dy16;
+};
+
 /// Edges (CV_8UC1, 255 = edge) of a CV_32FC1 or CV_32FC3 image. With several channels the strongest
 /// channel's gradient is used at each pixel (OpenCV's colour Canny). `gain`, when not empty, is a
 /// CV_32FC1 map >= 1 multiplying the gradient before thresholding (the normalisation still uses the
 /// ungained maximum), i.e. dividing both thresholds by the gain at that pixel.
 void normalizedCanny(const cv::Mat& image, const NormalizedCannyParams& params, cv::Mat& edges,
-                     const cv::Mat& gain = cv::Mat());
+                     const cv::Mat& gain = cv::Mat(), NormalizedCannyBuffers* buffers = nullptr);
 
 }  // namespace kinect3d

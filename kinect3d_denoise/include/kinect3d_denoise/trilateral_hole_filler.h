@@ -5,6 +5,7 @@
 // using only known pixels on the same side of the clean depth edges E and of similar colour.
 #include <opencv2/core.hpp>
 
+#include "kinect3d_denoise/scratch.h"
 #include "kinect3d_denoise/trilateral_kernel.h"
 
 namespace kinect3d {
@@ -36,7 +37,9 @@ class TrilateralHoleFiller {
                const cv::Mat& fill_region = cv::Mat()) const;
 
  private:
+  struct Buffers;
   TrilateralHoleFillerParams params_;
+  Scratch<Buffers> buffers_;  ///< Algorithm 4.1's bookkeeping and the kernel, reused across calls
 };
 
 }  // namespace kinect3d

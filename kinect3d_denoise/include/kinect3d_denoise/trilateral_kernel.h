@@ -5,6 +5,7 @@
 // with f_s a Gaussian (sigma_d), f_r the binary "no edge between q and p" kernel (Eq. 4.9),
 // f_i the binary colour kernel |C(q) - C(p)| < epsilon (Eq. 4.10), and the surrogate p' of
 // Eq. 4.11 standing in for p when p lies on an edge.
+#include <algorithm>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -38,6 +39,13 @@ class TrilateralKernel {
  public:
   /// max_radius: the largest half window (n = 2 r + 1) evaluate() will be called with.
   TrilateralKernel(const TrilateralKernelParams& params, int max_radius);
+  const TrilateralKernelParams& params() const { return params_; }
+  int maxRadius() const { return max_radius_; }
+  /// Whether a kernel built with these arguments would be this one (so it can be kept and reused).
+  bool builtFor(const TrilateralKernelParams& params, int max_radius) const {
+    return params.spatial_sigma == params_.spatial_sigma && params.color_epsilon == params_.color_epsilon &&
+           params.truncation == params_.truncation && std::max(1, max_radius) == max_radius_;
+  }
 
   /// rgb: CV_8UC3 or empty (then f_i is 1); edges: CV_8UC1 non-zero = clean depth edge, or empty.
   /// Both are referenced, not copied, and must outlive the evaluate() calls.
@@ -75,7 +83,7 @@ class TrilateralKernel {
   bool sweep(const cv::Mat& depth, int u, int v, int radius, float* mean) const;
 
   cv::Mat rgb_, edges_;
-  cv::Mat edge_integral_;                 ///< to skip the visibility sweep where a window holds no edge at all
+  cv::Mat edge_mask_, edge_integral_;     ///< to skip the visibility sweep where a window holds no edge at all
   mutable std::vector<uint8_t> blocked_;  ///< scratch of weightedMean(): one kernel per thread
 };
 
