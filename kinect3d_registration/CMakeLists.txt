@@ -8,6 +8,7 @@ add_library(kinect3d_registration
   src/incremental_registration.cpp
   src/loop_closure_detector.cpp
   src/partial_cloud.cpp
+  src/predicted_view_warp.cpp
   src/rigid_ransac.cpp
   src/sift_icp.cpp
   src/sift_matcher.cpp
@@ -29,6 +30,7 @@ if(CATKIN_ENABLE_TESTING)
     test/incremental_registration_test.cpp
     test/loop_closure_detector_test.cpp
     test/partial_cloud_test.cpp
+    test/predicted_view_warp_test.cpp
     test/rigid_ransac_test.cpp
     test/sift_icp_test.cpp
     test/sift_matcher_test.cpp

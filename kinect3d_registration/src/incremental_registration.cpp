@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <set>
+#include <utility>
 
 #include <pcl/common/transforms.h>
 #include <Eigen/Geometry>
@@ -97,7 +99,7 @@ Eigen::Matrix4d IncrementalRegistration::predictedPose(const Reference& ref, uin
   return pose;
 }
 
-void IncrementalRegistration::merge(const RegisteredViewResult& view, SiftFeatures&& features) {
+void IncrementalRegistration::merge(const RGBDFrame& frame, const RegisteredViewResult& view, SiftFeatures&& features) {
   if (previous_ && view.view_id == previous_->view_id + 1) {
     step_ = previous_->pose.inverse() * view.pose;
     has_step_ = true;
@@ -116,6 +118,13 @@ void IncrementalRegistration::merge(const RegisteredViewResult& view, SiftFeatur
     light.view_id = ref.view_id;
     light.pose = ref.pose;
     light.features = ref.features;
+    if (parameters_.warped_matching && frame.hasColor()) {
+      light.frame.rgb = frame.rgb.clone();
+      light.frame.depth = frame.depth.clone();
+      if (frame.hasMask()) light.frame.mask = frame.mask.clone();
+      light.frame.intrinsics = frame.intrinsics;
+      light.frame.view_id = frame.view_id;
+    }
     recent_.push_back(std::move(light));
     while (static_cast<int>(recent_.size()) > parameters_.sift_reference_views) recent_.erase(recent_.begin());
   }
@@ -153,7 +162,7 @@ void IncrementalRegistration::addView(const RGBDFrame& frame, RegisteredViewResu
     r.success = r.converged = true;
     r.fitness = 1.0;
     r.status = "ok: view " + std::to_string(frame.view_id) + " defines the object frame";
-    merge(view, std::move(features));
+    merge(frame, view, std::move(features));
     finish();
     return;
   }
@@ -166,18 +175,21 @@ void IncrementalRegistration::addView(const RGBDFrame& frame, RegisteredViewResu
 
   // SIFT matches with the recently merged views, target points moved into the object frame.
   FeatureMatches matches;
+  auto append = [&](const FeatureMatches& f, const Eigen::Matrix4d& target_pose, std::set<std::pair<int, int>>* seen) {
+    for (size_t i = 0; i < f.size(); ++i) {
+      if (seen && !seen->insert({f.source_keypoint[i], f.target_keypoint[i]}).second) continue;
+      matches.source.push_back(f.source[i]);
+      matches.target.push_back(apply(target_pose, f.target[i]));
+      matches.sigma.push_back(f.sigma[i]);
+      matches.source_keypoint.push_back(f.source_keypoint[i]);
+      matches.target_keypoint.push_back(f.target_keypoint[i]);
+    }
+  };
+  std::vector<FeatureMatches> unguided(recent_.size());
   if (want_sift) {
-    for (auto it = recent_.rbegin(); it != recent_.rend(); ++it) {
-      if (it->features.size() == 0) continue;
-      FeatureMatches m;
-      matcher_.match(features, it->features, m);
-      for (size_t i = 0; i < m.size(); ++i) {
-        matches.source.push_back(m.source[i]);
-        matches.target.push_back(apply(it->pose, m.target[i]));
-        matches.sigma.push_back(m.sigma[i]);
-        matches.source_keypoint.push_back(m.source_keypoint[i]);
-        matches.target_keypoint.push_back(m.target_keypoint[i]);
-      }
+    for (size_t j = 0; j < recent_.size(); ++j) {
+      matcher_.match(features, recent_[j].features, unguided[j]);
+      append(unguided[j], recent_[j].pose, nullptr);
     }
   }
   r.sift_matches = static_cast<int>(matches.size());
@@ -185,21 +197,63 @@ void IncrementalRegistration::addView(const RGBDFrame& frame, RegisteredViewResu
   std::string coarse_note;
   bool coarse_ok = true;
   bool run_fpfh = P.coarse == CoarseMethod::kFpfh;
+  const Eigen::Matrix4d predicted_pose = has_step_ ? predictedPose(ref, frame.view_id) : ref.pose;
   if (P.coarse == CoarseMethod::kSift) {
     RigidRansacResult ransac;
-    RigidRansac(P.ransac).compute(matches.source, matches.target, matches.sigma, ransac);
+    auto accepted = [&] {
+      RigidRansac(P.ransac).compute(matches.source, matches.target, matches.sigma, ransac);
+      const int inliers = static_cast<int>(ransac.inliers.size());
+      const double ratio = matches.size() ? static_cast<double>(inliers) / matches.size() : 0.0;
+      return ransac.success && inliers >= P.min_sift_inliers && ratio >= P.min_sift_inlier_ratio;
+    };
+    bool sift_ok = accepted();
+    // Too few: a face turned to or from a grazing angle. With a motion prediction, the second round
+    // adds matches guided by it (sift_matcher.h) and matches with the recent views warped into this
+    // camera at the predicted pose (predicted_view_warp.h), then RANSAC decides again: the prediction
+    // only chooses candidates, the pose comes from the measured pairs. Only when the first round
+    // fails: guided candidates pass a looser test than the global one and add less precise pairs.
+    if (!sift_ok && want_sift && has_step_ && (P.guided_matching || P.warped_matching)) {
+      if (P.guided_matching) {
+        for (size_t j = 0; j < recent_.size(); ++j) {
+          std::set<std::pair<int, int>> seen;
+          for (size_t i = 0; i < unguided[j].size(); ++i)
+            seen.insert({unguided[j].source_keypoint[i], unguided[j].target_keypoint[i]});
+          FeatureMatches m;
+          matcher_.matchGuided(features, recent_[j].features, recent_[j].pose.inverse() * predicted_pose, m);
+          append(m, recent_[j].pose, &seen);
+        }
+      }
+      if (P.warped_matching) {
+        const PredictedViewWarp warp(P.warp);
+        int used = 0;
+        for (auto it = recent_.rbegin(); it != recent_.rend() && used < P.warped_reference_views; ++it) {
+          if (!it->frame.hasColor()) continue;
+          ++used;
+          RGBDFrame warped;
+          cv::Mat reference_pixel;
+          warp.compute(frame, it->frame, it->pose.inverse() * predicted_pose, warped, reference_pixel);
+          SiftFeatures warped_features;
+          matcher_.extractWarped(warped, reference_pixel, it->frame, warped_features);
+          FeatureMatches m;
+          matcher_.match(features, warped_features, m);
+          append(m, it->pose, nullptr);
+        }
+      }
+      r.sift_matches = static_cast<int>(matches.size());
+      sift_ok = accepted();
+      if (sift_ok) r.coarse_method = "sift-guided";
+    }
     const int inliers = static_cast<int>(ransac.inliers.size());
-    const double ratio = matches.size() ? static_cast<double>(inliers) / matches.size() : 0.0;
-    if (ransac.success && inliers >= P.min_sift_inliers && ratio >= P.min_sift_inlier_ratio) {
+    if (sift_ok) {
       initial = ransac.transform;
       r.ransac_inliers = inliers;
-      r.coarse_method = "sift";
+      if (r.coarse_method == "none") r.coarse_method = "sift";
     } else {
       coarse_note = frame.hasColor() ? std::to_string(matches.size()) + " SIFT matches, " + std::to_string(inliers) +
                                            " RANSAC inliers (need " + std::to_string(P.min_sift_inliers) + ")"
                                      : "no colour for SIFT";
       if (P.motion_fallback && has_step_) {
-        initial = predictedPose(ref, frame.view_id);
+        initial = predicted_pose;
         r.coarse_method = "motion";
       } else {
         run_fpfh = P.fpfh_fallback;
@@ -238,6 +292,14 @@ void IncrementalRegistration::addView(const RGBDFrame& frame, RegisteredViewResu
       qf.push_back(matches.target[i]);
     }
   }
+  // After a geometric or predicted coarse step, a handful of pairs near the pose are no consensus (a
+  // plain surface's few spurious keypoints land there by chance) and would fake a constraint that
+  // the texture does not give: the SIFT term needs as many pairs as the SIFT coarse step does.
+  const bool sift_coarse = r.coarse_method == "sift" || r.coarse_method == "sift-guided";
+  if (!sift_coarse && static_cast<int>(pf.size()) < P.min_sift_inliers) {
+    pf.clear();
+    qf.clear();
+  }
 
   SiftIcpParameters icp_parameters = P.icp;
   icp_parameters.use_feature_term = P.fine == FineMethod::kIcpSift;
@@ -265,10 +327,14 @@ void IncrementalRegistration::addView(const RGBDFrame& frame, RegisteredViewResu
   auto fail = [&](const std::string& why) { failures += (failures.empty() ? "" : "; ") + why; };
   if (fine.fitness < P.min_fitness) fail(format("fitness %.2f < %.2f", fine.fitness, P.min_fitness));
   if (fine.rmse > P.max_rmse) fail(format("RMSE %.1f mm > %.1f mm", fine.rmse * 1e3, P.max_rmse * 1e3));
-  // After a motion prediction, a weakly constrained motion keeps the predicted value (right for a
-  // turntable); only a free one (constraint ~0, a plain cylinder) is refused.
-  const double min_constraint = predicted ? 0.1 * P.min_constraint_ratio : P.min_constraint_ratio;
-  if (fine.constraint_ratio < min_constraint) {
+  // Without a SIFT consensus the pose comes from the data alone once ICP has run: it must be a minimum
+  // (ICP converged: a pose still sliding after max_iterations follows a motion the data leave free)
+  // and as well constrained as any other; the prediction itself is never taken as the answer.
+  if (!sift_coarse && !fine.converged) {
+    fail("ICP from the " + r.coarse_method + " guess did not converge in " + std::to_string(fine.iterations) +
+         " iterations (the data leave the pose free)");
+  }
+  if (fine.constraint_ratio < P.min_constraint_ratio) {
     fail(
         format("geometry and texture leave the pose undetermined (constraint %.3f < %.3f; symmetric or "
                "textureless object)",
@@ -305,7 +371,7 @@ void IncrementalRegistration::addView(const RGBDFrame& frame, RegisteredViewResu
   r.status = fine.converged ? "ok" : "ok (ICP stopped at the iteration limit)";
   if (r.coarse_method == "fpfh" && P.coarse == CoarseMethod::kSift)
     r.status += " via FPFH fallback (" + coarse_note + ")";
-  merge(view, std::move(features));
+  merge(frame, view, std::move(features));
   finish();
 }
 

@@ -64,34 +64,67 @@ void SiftFeatureMatcher::extract(const RGBDFrame& frame, SiftFeatures& features)
     cv::KeyPoint kp = keypoints[i];
     kp.pt.x += static_cast<float>(roi.x);
     kp.pt.y += static_cast<float>(roi.y);
-    const int u = static_cast<int>(std::lround(kp.pt.x)), v = static_cast<int>(std::lround(kp.pt.y));
-    constexpr int r = 2;
-    if (u < r || v < r || u >= frame.width() - r || v >= frame.height() - r) continue;
-    // Depth at the keypoint from a least-squares plane z = a + b du + c dv over the 5x5 window: one
-    // pixel's depth carries the full sensor noise (and quantisation), the plane averages 25.
-    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
-    float lo = std::numeric_limits<float>::max(), hi = 0.0f;
-    bool complete = true;
-    for (int dv = -r; dv <= r && complete; ++dv) {
-      for (int du = -r; du <= r; ++du) {
-        const float z = frame.depth.at<float>(v + dv, u + du);
-        if (!(std::isfinite(z) && z > 0.0f) || (frame.hasMask() && frame.mask.at<uint8_t>(v + dv, u + du) == 0)) {
-          complete = false;
-          break;
-        }
-        lo = std::min(lo, z);
-        hi = std::max(hi, z);
-        const Eigen::Vector3d x(1.0, u + du - kp.pt.x, v + dv - kp.pt.y);
-        A += x * x.transpose();
-        rhs += x * z;
-      }
-    }
-    if (!complete || hi - lo > parameters_.max_depth_spread) continue;
-    const double depth = A.ldlt().solve(rhs)(0);
+    double depth = 0.0;
+    if (!keypointDepth(frame, kp.pt.x, kp.pt.y, parameters_.max_depth_residual, depth)) continue;
     features.keypoints.push_back(kp);
     features.descriptors.push_back(descriptors.row(static_cast<int>(i)));
     features.points.push_back(k.backProject(kp.pt.x, kp.pt.y, static_cast<float>(depth)));
+  }
+}
+
+bool keypointDepth(const RGBDFrame& frame, float x, float y, float max_residual, double& depth) {
+  const int u = static_cast<int>(std::lround(x)), v = static_cast<int>(std::lround(y));
+  constexpr int r = 2;
+  if (u < r || v < r || u >= frame.width() - r || v >= frame.height() - r) return false;
+  // Depth at the keypoint from a least-squares plane z = a + b du + c dv over the 5x5 window: one
+  // pixel's depth carries the full sensor noise (and quantisation), the plane averages 25.
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  double zz = 0.0;
+  for (int dv = -r; dv <= r; ++dv) {
+    for (int du = -r; du <= r; ++du) {
+      const float z = frame.depth.at<float>(v + dv, u + du);
+      if (!(std::isfinite(z) && z > 0.0f) || (frame.hasMask() && frame.mask.at<uint8_t>(v + dv, u + du) == 0))
+        return false;
+      const Eigen::Vector3d p(1.0, u + du - x, v + dv - y);
+      A += p * p.transpose();
+      rhs += p * z;
+      zz += static_cast<double>(z) * z;
+    }
+  }
+  const Eigen::Vector3d plane = A.ldlt().solve(rhs);
+  // RMS residual of the plane: a depth edge (two surfaces in the window) leaves centimetres, a slanted
+  // face seen at a grazing angle (centimetres of depth across the window) only the sensor noise.
+  const double sse = std::max(0.0, zz - plane.dot(rhs));
+  if (std::sqrt(sse / ((2 * r + 1) * (2 * r + 1))) > max_residual) return false;
+  depth = plane(0);
+  return true;
+}
+
+void SiftFeatureMatcher::extractWarped(const RGBDFrame& warped, const cv::Mat& reference_pixel,
+                                       const RGBDFrame& reference, SiftFeatures& features) const {
+  SiftFeatures found;
+  extract(warped, found);
+  features = SiftFeatures{};
+  features.focal_px = reference.intrinsics.fx;
+  for (size_t i = 0; i < found.size(); ++i) {
+    const cv::KeyPoint& kp = found.keypoints[i];
+    // u' of the keypoint: the warp's map interpolated bilinearly (all four neighbours valid).
+    const int u0 = static_cast<int>(std::floor(kp.pt.x)), v0 = static_cast<int>(std::floor(kp.pt.y));
+    if (u0 < 0 || v0 < 0 || u0 + 1 >= reference_pixel.cols || v0 + 1 >= reference_pixel.rows) continue;
+    const float a = kp.pt.x - u0, b = kp.pt.y - v0;
+    const cv::Vec2f p00 = reference_pixel.at<cv::Vec2f>(v0, u0), p10 = reference_pixel.at<cv::Vec2f>(v0, u0 + 1),
+                    p01 = reference_pixel.at<cv::Vec2f>(v0 + 1, u0),
+                    p11 = reference_pixel.at<cv::Vec2f>(v0 + 1, u0 + 1);
+    if (p00[0] < 0 || p10[0] < 0 || p01[0] < 0 || p11[0] < 0) continue;
+    const cv::Vec2f p = (1 - a) * (1 - b) * p00 + a * (1 - b) * p10 + (1 - a) * b * p01 + a * b * p11;
+    double depth = 0.0;
+    if (!keypointDepth(reference, p[0], p[1], parameters_.max_depth_residual, depth)) continue;
+    cv::KeyPoint at_reference = kp;
+    at_reference.pt = cv::Point2f(p[0], p[1]);
+    features.keypoints.push_back(at_reference);
+    features.descriptors.push_back(found.descriptors.row(static_cast<int>(i)));
+    features.points.push_back(reference.intrinsics.backProject(p[0], p[1], static_cast<float>(depth)));
   }
 }
 
@@ -119,6 +152,59 @@ void SiftFeatureMatcher::match(const SiftFeatures& source, const SiftFeatures& t
                                                         0.5 * (source.focal_px + target.focal_px)));
     matches.source_keypoint.push_back(s);
     matches.target_keypoint.push_back(t);
+  }
+}
+
+void SiftFeatureMatcher::matchGuided(const SiftFeatures& source, const SiftFeatures& target,
+                                     const Eigen::Matrix4d& source_to_target, FeatureMatches& matches) const {
+  matches.clear();
+  if (source.size() == 0 || target.size() == 0) return;
+  const Eigen::Matrix3f R = source_to_target.topLeftCorner<3, 3>().cast<float>();
+  const Eigen::Vector3f t = source_to_target.topRightCorner<3, 1>().cast<float>();
+  const float radius2 = static_cast<float>(parameters_.guided_radius * parameters_.guided_radius);
+  // Candidate pairs (a few per keypoint) with their descriptor distances.
+  struct Candidate {
+    int s, t;
+    float distance;
+  };
+  std::vector<Candidate> candidates;
+  for (size_t s = 0; s < source.size(); ++s) {
+    const Eigen::Vector3f predicted = R * source.points[s] + t;
+    for (size_t j = 0; j < target.size(); ++j) {
+      if ((target.points[j] - predicted).squaredNorm() > radius2) continue;
+      const float d = static_cast<float>(cv::norm(source.descriptors.row(static_cast<int>(s)),
+                                                  target.descriptors.row(static_cast<int>(j)), cv::NORM_L2));
+      candidates.push_back({static_cast<int>(s), static_cast<int>(j), d});
+    }
+  }
+  constexpr float kNone = std::numeric_limits<float>::max();
+  std::vector<int> best_t(source.size(), -1), best_s(target.size(), -1);
+  std::vector<float> d1(source.size(), kNone), d2(source.size(), kNone), back(target.size(), kNone);
+  for (const Candidate& c : candidates) {
+    if (c.distance < d1[c.s]) {
+      d2[c.s] = d1[c.s];
+      d1[c.s] = c.distance;
+      best_t[c.s] = c.t;
+    } else if (c.distance < d2[c.s]) {
+      d2[c.s] = c.distance;
+    }
+    if (c.distance < back[c.t]) {
+      back[c.t] = c.distance;
+      best_s[c.t] = c.s;
+    }
+  }
+  for (size_t s = 0; s < source.size(); ++s) {
+    const int j = best_t[s];
+    if (j < 0) continue;
+    const bool distinct =
+        d2[s] == kNone ? d1[s] < parameters_.guided_max_descriptor_distance : d1[s] < parameters_.guided_ratio * d2[s];
+    if (!distinct || best_s[j] != static_cast<int>(s)) continue;
+    matches.source.push_back(source.points[s]);
+    matches.target.push_back(target.points[j]);
+    matches.sigma.push_back(parameters_.noise.pairSigma(source.points[s].z(), target.points[j].z(),
+                                                        0.5 * (source.focal_px + target.focal_px)));
+    matches.source_keypoint.push_back(static_cast<int>(s));
+    matches.target_keypoint.push_back(j);
   }
 }
 

@@ -206,3 +206,54 @@ TEST(IncrementalRegistration, SimulatedPlainCylinderIsRegisteredOrReportedFailed
     }
   }
 }
+
+TEST(IncrementalRegistration, MotionPredictionTheDataCannotConfirmIsReportedFailed) {
+  // Three textured views 24 degrees apart give the motion prediction; then the turntable jumps 40
+  // degrees and the view has no colour, so only the prediction (72 degrees, truth 88) and the
+  // cylinder's geometry, which cannot tell turns about its axis apart, are left. The predicted pose
+  // must not be passed off as a registration.
+  TurntableScene scene;
+  IncrementalRegistration registration;
+  for (int k = 0; k < 3; ++k) {
+    RegisteredViewResult v;
+    registration.addView(kinect3d_test::renderTurntableView(scene, 24.0 * k, k), v);
+    ASSERT_TRUE(v.result.success) << v.result.status;
+  }
+  RGBDFrame jumped = kinect3d_test::renderTurntableView(scene, 88.0, 3);
+  jumped.rgb.release();
+  RegisteredViewResult v;
+  registration.addView(jumped, v);
+  EXPECT_EQ(v.result.coarse_method, "motion");
+  EXPECT_FALSE(v.result.success) << "pose from the motion prediction reported as registered";
+  EXPECT_NE(v.result.status.find("cannot register view 3"), std::string::npos) << v.result.status;
+  EXPECT_EQ(registration.mergedViews(), 3u);
+}
+
+TEST(IncrementalRegistration, MotionPredictedBoxIsRegisteredByItsGeometryOrReportedFailed) {
+  // The same jump on a box: its faces can fix the pose from the predicted guess, or the view is
+  // reported failed; never a wrong pose reported as registered.
+  TurntableScene scene;
+  scene.shape = Shape::kBox;
+  IncrementalRegistration registration;
+  for (int k = 0; k < 3; ++k) {
+    RegisteredViewResult v;
+    registration.addView(kinect3d_test::renderTurntableView(scene, 30.0 + 24.0 * k, k), v);
+    ASSERT_TRUE(v.result.success) << v.result.status;
+  }
+  for (double jump : {6.0, 20.0}) {
+    IncrementalRegistration copy = registration;
+    RGBDFrame jumped = kinect3d_test::renderTurntableView(scene, 30.0 + 48.0 + 24.0 + jump, 3);
+    jumped.rgb.release();
+    RegisteredViewResult v;
+    copy.addView(jumped, v);
+    EXPECT_EQ(v.result.coarse_method, "motion");
+    double deg, m;
+    kinect3d_test::poseError(v.pose, scene.pose(30.0).inverse() * scene.pose(30.0 + 72.0 + jump), scene.centre(), deg,
+                             m);
+    if (v.result.success) {
+      EXPECT_LT(deg, 1.0) << "jump " << jump << ": " << v.result.status;
+    } else {
+      EXPECT_NE(v.result.status.find("cannot register view 3"), std::string::npos) << v.result.status;
+    }
+  }
+}

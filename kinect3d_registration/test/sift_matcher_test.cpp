@@ -1,6 +1,10 @@
 #include "kinect3d_registration/sift_matcher.h"
 
+#include <cmath>
+#include <limits>
+
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "synthetic_turntable.h"
 
@@ -85,4 +89,62 @@ TEST(SiftFeatureMatcher, NoColourOrNoTextureGivesNoUsableMatches) {
   a.rgb.release();
   SiftFeatureMatcher().extract(a, fa);
   EXPECT_EQ(fa.size(), 0u);
+}
+
+TEST(SiftFeatureMatcher, KeypointDepthFitsASlantedPlaneButRejectsADepthStep) {
+  RGBDFrame frame;
+  frame.intrinsics = CameraIntrinsics::kinect1();
+  frame.depth = cv::Mat(480, 640, CV_32FC1);
+  // A face slanted 70 degrees off the line of sight: ~4 mm of depth per pixel at 0.8 m.
+  const float slope = 0.8f / 525.0f * std::tan(70.0f * static_cast<float>(M_PI) / 180.0f);
+  for (int v = 0; v < 480; ++v)
+    for (int u = 0; u < 640; ++u) frame.depth.at<float>(v, u) = 0.8f + slope * (u - 320);
+  double depth = 0.0;
+  ASSERT_TRUE(keypointDepth(frame, 320.3f, 240.0f, 0.003f, depth));
+  EXPECT_NEAR(depth, 0.8 + slope * 0.3, 1e-4);
+  // A 2 cm step through the window (an occluding edge) is no surface.
+  for (int v = 0; v < 480; ++v)
+    for (int u = 0; u < 640; ++u) frame.depth.at<float>(v, u) = u < 320 ? 0.8f : 0.82f;
+  EXPECT_FALSE(keypointDepth(frame, 320.0f, 240.0f, 0.003f, depth));
+  frame.depth.at<float>(240, 321) = std::numeric_limits<float>::quiet_NaN();
+  for (int v = 0; v < 480; ++v)
+    for (int u = 0; u < 640; ++u)
+      if (!(u == 321 && v == 240)) frame.depth.at<float>(v, u) = 0.8f;
+  EXPECT_FALSE(keypointDepth(frame, 320.0f, 240.0f, 0.003f, depth));
+}
+
+TEST(SiftFeatureMatcher, GuidedMatchingFindsMoreCorrectMatchesAtAGrazingTurnAndNoneWithAWrongPrediction) {
+  // A box turned so that a face goes from 60 to 30 degrees off the line of sight.
+  TurntableScene scene;
+  scene.shape = kinect3d_test::Shape::kBox;
+  const RGBDFrame a = kinect3d_test::renderTurntableView(scene, 20.0, 0);
+  const RGBDFrame b = kinect3d_test::renderTurntableView(scene, 50.0, 1);
+  const Eigen::Matrix4d b_to_a = scene.pose(20.0).inverse() * scene.pose(50.0);
+  SiftFeatureMatcher matcher;
+  SiftFeatures fa, fb;
+  matcher.extract(a, fa);
+  matcher.extract(b, fb);
+  FeatureMatches global, guided;
+  matcher.match(fb, fa, global);
+  // The prediction of a turntable: the true motion off by 1 degree.
+  Eigen::Matrix4d predicted = b_to_a;
+  predicted.topLeftCorner<3, 3>() =
+      Eigen::AngleAxisd(M_PI / 180.0, scene.axis()).toRotationMatrix() * b_to_a.topLeftCorner<3, 3>();
+  matcher.matchGuided(fb, fa, predicted, guided);
+  const double correct_global = correctFraction(global, b_to_a, 0.01) * global.size();
+  const double correct_guided = correctFraction(guided, b_to_a, 0.01) * guided.size();
+  EXPECT_GT(correct_guided, correct_global);
+  EXPECT_GT(correctFraction(guided, b_to_a, 0.01), 0.8);
+  // The measured points are kept: pairs are those of the two views, not the prediction's.
+  for (size_t i = 0; i < guided.size(); ++i) {
+    EXPECT_EQ(guided.source[i], fb.points[guided.source_keypoint[i]]);
+    EXPECT_EQ(guided.target[i], fa.points[guided.target_keypoint[i]]);
+  }
+  // A prediction 10 cm away offers only wrong candidates: a few chance matches, far fewer than the
+  // minimum of inliers the coarse step needs, and none correct.
+  Eigen::Matrix4d far = b_to_a;
+  far(0, 3) += 0.1;
+  matcher.matchGuided(fb, fa, far, guided);
+  EXPECT_LT(guided.size(), 12u);
+  EXPECT_EQ(correctFraction(guided, b_to_a, 0.01), 0.0);
 }

@@ -99,7 +99,7 @@ void pairError(const Eigen::Matrix4d& est, const Eigen::Matrix4d& gt, const Eige
   mm = ((est - gt) * point.homogeneous()).head<3>().norm() * 1e3;
 }
 
-MethodRun runOurs(const Scan& scan, const IncrementalRegistrationParameters& p) {
+MethodRun runOurs(const Scan& scan, const IncrementalRegistrationParameters& p, bool verbose) {
   MethodRun run;
   IncrementalRegistration registration(p);
   for (const RGBDFrame& frame : scan.frames) {
@@ -109,6 +109,19 @@ MethodRun runOurs(const Scan& scan, const IncrementalRegistrationParameters& p) 
     run.ms.push_back(cpuMilliseconds() - t0);
     run.poses.push_back(v.pose);
     run.reported.push_back(v.result.success);
+    if (verbose) {
+      // The view's pose error in the object frame (ground truth), next to what the stage reported.
+      const size_t k = run.poses.size() - 1;
+      double deg, mm;
+      pairError(v.pose, scan.truth[0].inverse() * scan.truth[k], scan.centroids[k], deg, mm);
+      const PairwiseResult& r = v.result;
+      std::printf(
+          "  view %2zu -> %2u  %-6s sift %3d ransac %3d pairs %3d/%3d  fit %.2f rmse %.1f mm  constr %.3f  it %2d  "
+          "%5.1f ms  err %.2f deg %.1f mm  %s\n",
+          k, r.target_view, r.coarse_method.c_str(), r.sift_matches, r.ransac_inliers, r.feature_inliers,
+          r.feature_pairs, r.fitness, r.rmse * 1e3, r.constraint_ratio, r.icp_iterations, run.ms.back(), deg, mm,
+          r.status.c_str());
+    }
   }
   return run;
 }
@@ -194,6 +207,7 @@ int runBenchRegistration(int argc, char** argv) {
   std::string meshes = "../shared/data/meshes", views_list = "15,30,45,60,75", sensors = "kinect1,kinect2",
               objects_list = "box,mug,cylinder,plain-cylinder,bunny", methods_list = "ours,icp,fpfh+icp,open3d", json;
   double distance = 0.8;
+  bool verbose = false;
   po::options_description options("bench registration options");
   options.add_options()("meshes", po::value(&meshes)->default_value(meshes),
                         "folder with bun_zipper.ply (the bunny object); skipped when absent")                     //
@@ -203,6 +217,8 @@ int runBenchRegistration(int argc, char** argv) {
        "built-in objects (box, mug, cylinder, plain-cylinder) and bunny")                             //
       ("methods", po::value(&methods_list)->default_value(methods_list), "ours,icp,fpfh+icp,open3d")  //
       ("distance", po::value(&distance)->default_value(distance), "camera to turntable axis (m)")     //
+      ("verbose", po::bool_switch(&verbose),
+       "print every view of ours and fpfh+icp: coarse step, fit, error, status")  //
       ("json", po::value(&json), "write the results here");
   po::positional_options_description pos;
   po::variables_map vm;
@@ -274,9 +290,9 @@ int runBenchRegistration(int argc, char** argv) {
               s.trans_95, rows.back().drift_rot, rows.back().drift_mm, s.ms, s.flagged, s.silent);
           std::fflush(stdout);
         };
-        if (wants("ours")) add("ours", runOurs(scan, ours));
+        if (wants("ours")) add("ours", runOurs(scan, ours, verbose));
         if (wants("icp")) add("icp", runPairwise(scan, plainIcp));
-        if (wants("fpfh+icp")) add("fpfh+icp", runOurs(scan, fpfh_icp));
+        if (wants("fpfh+icp")) add("fpfh+icp", runOurs(scan, fpfh_icp, verbose));
 #ifdef KINECT3D_HAVE_OPEN3D
         if (wants("open3d")) {
           add("open3d", runPairwise(scan, [](const ViewCloud& s, const ViewCloud& t) {

@@ -14,6 +14,7 @@
 #include "kinect3d_capture/rgbd_frame.h"
 #include "kinect3d_registration/fpfh_registration.h"
 #include "kinect3d_registration/partial_cloud.h"
+#include "kinect3d_registration/predicted_view_warp.h"
 #include "kinect3d_registration/rigid_ransac.h"
 #include "kinect3d_registration/sift_icp.h"
 #include "kinect3d_registration/sift_matcher.h"
@@ -47,6 +48,15 @@ struct IncrementalRegistrationParameters {
   /// rarely the prediction; the plausibility checks below still decide.
   bool motion_fallback = true;
   bool fpfh_fallback = true;
+  /// Second round of the SIFT coarse step, when the first (unguided matches with the recent views)
+  /// gives too few RANSAC inliers and the motion prediction exists: add matches guided by the
+  /// prediction (SiftFeatureMatcher::matchGuided) and matches with the warped_reference_views most
+  /// recent views warped into the current camera at the predicted pose (predicted_view_warp.h), then
+  /// run RANSAC again on all of them (coarse_method "sift-guided"). The same inlier minimum applies.
+  bool guided_matching = true;
+  bool warped_matching = true;
+  int warped_reference_views = 2;
+  PredictedViewWarpParameters warp;
 
   PartialCloudParameters cloud;
   SiftMatcherParameters sift;
@@ -136,8 +146,9 @@ class IncrementalRegistration {
     Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();
     SiftFeatures features;
     ViewCloud::Ptr cloud_in_object;
+    RGBDFrame frame;  ///< Kept (recent_ only, with colour) for the predicted-view warp.
   };
-  void merge(const RegisteredViewResult& view, SiftFeatures&& features);
+  void merge(const RGBDFrame& frame, const RegisteredViewResult& view, SiftFeatures&& features);
   Eigen::Matrix4d predictedPose(const Reference& ref, uint32_t view_id) const;
 
   IncrementalRegistrationParameters parameters_;

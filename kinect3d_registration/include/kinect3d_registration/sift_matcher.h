@@ -37,10 +37,13 @@ struct FeatureMatches {
 };
 
 struct SiftMatcherParameters {
-  /// OpenCV SIFT settings (Lowe 2004 defaults); 0 features = keep all.
+  /// OpenCV SIFT settings (Lowe 2004 defaults but the contrast threshold); 0 features = keep all.
+  /// contrast_threshold 0.02 instead of 0.04: a small object at 0.8 m covers ~100x150 pixels (less at
+  /// Kinect v2's 512x424), where Lowe's value leaves tens of keypoints on a face; RANSAC and the
+  /// ratio test sort the weaker ones (measured: every 15-view pair of the simulated objects registers).
   int max_features = 0;
   int octave_layers = 3;
-  double contrast_threshold = 0.04;
+  double contrast_threshold = 0.02;
   double edge_threshold = 10.0;
   double sigma = 1.6;
   /// Lowe's ratio test: best / second-best descriptor distance below this.
@@ -50,13 +53,32 @@ struct SiftMatcherParameters {
   /// Keypoints closer than this to the mask border (pixels) are dropped: their depth mixes object
   /// and background.
   int mask_erosion_px = 3;
-  /// Keypoints whose 5x5 depth neighbourhood spans more than this (metres) sit on a depth edge.
-  float max_depth_spread = 0.01f;
+  /// Keypoints whose 5x5 depth neighbourhood leaves a larger RMS residual (metres) about its
+  /// least-squares plane sit on a depth edge (keypointDepth). Several times the Kinect v1 noise and
+  /// quantisation at 1 m; a 1 cm step across the window leaves ~2.5 mm, a 65-degree slant ~0.
+  float max_depth_residual = 0.003f;
   /// Detection runs on the mask's bounding box plus this margin only (SIFT cost scales with area).
   int roi_margin_px = 24;
   /// Noise model giving FeatureMatches::sigma.
   DepthNoiseModel noise;
+  /// Guided matching (matchGuided): a target keypoint is a candidate for a source keypoint only when
+  /// it lies within this distance (metres) of where a predicted pose puts the source point. The
+  /// prediction of a turntable (the last step repeated) is good to a few millimetres at the object's
+  /// radius; a hand-turned object needs a wider radius.
+  double guided_radius = 0.02;
+  /// Lowe's ratio among the candidates only: the second-best candidate is a nearby keypoint, so the
+  /// test still rejects ambiguous texture, while keypoints on the other faces no longer compete.
+  double guided_ratio = 0.8;
+  /// A source keypoint with a single candidate is matched when the descriptor distance (OpenCV SIFT
+  /// descriptors have norm 512) is below this: about the distance of true matches across a 30-40
+  /// degree change of viewpoint, well below that of unrelated keypoints (~350-450).
+  double guided_max_descriptor_distance = 250.0;
 };
+
+/// Depth at a keypoint (x, y) from a least-squares plane over its 5x5 window; false when a pixel of the
+/// window is invalid or outside the mask, or the plane's RMS residual exceeds `max_residual` metres (a
+/// depth edge; a slanted face fits its plane).
+bool keypointDepth(const RGBDFrame& frame, float x, float y, float max_residual, double& depth);
 
 class SiftFeatureMatcher {
  public:
@@ -66,8 +88,21 @@ class SiftFeatureMatcher {
 
   /// Keypoints with valid depth inside the (eroded) mask. A frame without colour gives no features.
   void extract(const RGBDFrame& frame, SiftFeatures& features) const;
+  /// Features of a reference view warped into another camera (predicted_view_warp.h): SIFT on the
+  /// warped image, each keypoint moved back to the reference pixel it came from (`reference_pixel`,
+  /// bilinear) and given the reference's depth there, so `points` are in the reference's optical frame.
+  void extractWarped(const RGBDFrame& warped, const cv::Mat& reference_pixel, const RGBDFrame& reference,
+                     SiftFeatures& features) const;
   /// Ratio-tested (and, if enabled, mutually consistent) matches source -> target.
   void match(const SiftFeatures& source, const SiftFeatures& target, FeatureMatches& matches) const;
+  /// Guided matching with a predicted source -> target transform (thesis 3.2.2.1 gives no fallback for
+  /// a face seen at a new, grazing angle, where foreshortening pushes most true matches over the global
+  /// ratio test): candidates are the target keypoints within guided_radius of the predicted position,
+  /// the ratio test runs among them (guided_ratio, or guided_max_descriptor_distance for a single
+  /// candidate), and the match must be mutual among the candidates. The 3D pairs are the measured
+  /// points, not the predicted ones: RANSAC and the fine step then correct the prediction.
+  void matchGuided(const SiftFeatures& source, const SiftFeatures& target, const Eigen::Matrix4d& source_to_target,
+                   FeatureMatches& matches) const;
 
  private:
   SiftMatcherParameters parameters_;
