@@ -1,12 +1,13 @@
-# kinect3d_modeling: the per-view pipeline, fusion, MLS (3.3.1), meshing + colour (3.3.2), evaluation (3.4).
+# kinect3d_modeling: the per-view pipeline, fusion, MLS (3.3.1), meshing + colour (3.3.2), model files, evaluation (3.4).
 add_library(kinect3d_modeling
   src/model_builder.cpp
   src/model_evaluation.cpp
+  src/model_writer.cpp
   src/reconstruction_pipeline.cpp
 )
 target_include_directories(kinect3d_modeling PUBLIC include ${KINECT3D_STAGE_INCLUDES})
 target_link_libraries(kinect3d_modeling PUBLIC kinect3d_registration kinect3d_denoise kinect3d_capture
-  ${PCL_SURFACE_LIBRARIES} ${PCL_FILTERS_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_SEARCH_LIBRARIES})
+  ${PCL_SURFACE_LIBRARIES} ${PCL_IO_LIBRARIES} ${PCL_FILTERS_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_SEARCH_LIBRARIES})
 install(TARGETS kinect3d_modeling ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
         LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 
@@ -15,6 +16,7 @@ if(CATKIN_ENABLE_TESTING)
     test/test_main.cpp
     test/model_builder_test.cpp
     test/model_evaluation_test.cpp
+    test/model_writer_test.cpp
   )
   target_compile_definitions(kinect3d_modeling_test PRIVATE KINECT3D_SHARED_DATA="${KINECT3D_SHARED_DATA}")
   target_include_directories(kinect3d_modeling_test PRIVATE ${PROJECT_SOURCE_DIR}/test/include)

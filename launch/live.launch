@@ -16,6 +16,7 @@
   <arg name="views" default="24" doc="view budget; scan/complete is published when it is reached"/>
   <arg name="denoise_method" default="trilateral" doc="trilateral (thesis ch. 4), jbf, guided, bicubic, median or none"/>
   <arg name="superres_factor" default="1" doc="depth super-resolution factor: 1 (pass through), 2 or 4"/>
+  <arg name="output_dir" default="$(env HOME)/.ros/kinect3d" doc="where the modeling node writes model.ply, model_cloud.ply, poses.txt"/>
   <arg name="rviz" default="false" doc="start rviz with the kinect3d view of every stage"/>
 
   <include file="$(find kinect3d)/launch/includes/capture.launch.xml">
@@ -35,6 +36,7 @@
     <arg name="views" value="$(arg views)"/>
     <arg name="denoise_method" value="$(arg denoise_method)"/>
     <arg name="superres_factor" value="$(arg superres_factor)"/>
+    <arg name="output_dir" value="$(arg output_dir)"/>
   </include>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find kinect3d)/launch/config/kinect3d.rviz"/>

@@ -12,6 +12,7 @@
   <arg name="views" default="75" doc="view budget; the end of the bag also completes the scan"/>
   <arg name="denoise_method" default="trilateral" doc="trilateral, jbf, guided, bicubic, median or none"/>
   <arg name="superres_factor" default="1" doc="1 (off), 2 or 4"/>
+  <arg name="output_dir" default="$(env HOME)/.ros/kinect3d" doc="where the modeling node writes model.ply, model_cloud.ply, poses.txt"/>
   <arg name="rviz" default="false" doc="start rviz with the kinect3d view of every stage"/>
 
   <param name="use_sim_time" value="true"/>
@@ -26,6 +27,7 @@
     <arg name="views" value="$(arg views)"/>
     <arg name="denoise_method" value="$(arg denoise_method)"/>
     <arg name="superres_factor" value="$(arg superres_factor)"/>
+    <arg name="output_dir" value="$(arg output_dir)"/>
   </include>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find kinect3d)/launch/config/kinect3d.rviz"/>

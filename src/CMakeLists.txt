@@ -68,7 +68,15 @@ add_executable(pairwise_registration nodes/pairwise_registration_node.cpp)
 add_dependencies(pairwise_registration ${PROJECT_NAME}_generate_messages_cpp)
 target_link_libraries(pairwise_registration kinect3d_ros kinect3d_registration ${catkin_LIBRARIES})
 install(TARGETS pairwise_registration RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+add_executable(global_alignment nodes/global_alignment_node.cpp)
+add_dependencies(global_alignment ${PROJECT_NAME}_generate_messages_cpp)
+target_link_libraries(global_alignment kinect3d_ros kinect3d_registration ${catkin_LIBRARIES})
+install(TARGETS global_alignment RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # modeling stage
+add_executable(modeling nodes/modeling_node.cpp)
+add_dependencies(modeling ${PROJECT_NAME}_generate_messages_cpp)
+target_link_libraries(modeling kinect3d_ros kinect3d_modeling ${catkin_LIBRARIES})
+install(TARGETS modeling RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(TARGETS kinect3d_ros kinect3d_cli
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

@@ -36,11 +36,12 @@ target_link_libraries(view_selector_manual_test ${catkin_LIBRARIES})
 add_rostest(view_selector_manual.test DEPENDENCIES view_selector_manual_test)
 
 # the replay path: a simulated bag played with clock through view_selector, segmentation, denoise, superres
-# and pairwise_registration; registered views against ground truth, /tf_static, scan/complete.
+# pairwise_registration, global_alignment and modeling; registered and aligned views against ground truth,
+# /tf_static, scan/complete, the model files.
 catkin_add_executable_with_gtest(replay_pipeline_test replay_pipeline_test.cpp EXCLUDE_FROM_ALL)
 target_include_directories(replay_pipeline_test PRIVATE ${catkin_INCLUDE_DIRS})
 add_dependencies(replay_pipeline_test kinect3d_cli view_selector segmentation denoise superres pairwise_registration
-  ${PROJECT_NAME}_generate_messages_cpp)
+  global_alignment modeling ${PROJECT_NAME}_generate_messages_cpp)
 target_link_libraries(replay_pipeline_test kinect3d_capture ${catkin_LIBRARIES})
 add_rostest(replay_pipeline.test DEPENDENCIES replay_pipeline_test)
 
@@ -55,4 +56,4 @@ add_rostest(bad_input.test DEPENDENCIES bad_input_test)
 # replay.launch's bag, are the user's to give)
 find_package(roslaunch REQUIRED)
 roslaunch_add_file_check(${PROJECT_SOURCE_DIR}/launch IGNORE_UNSET_ARGS
-  DEPENDENCIES driver view_selector segmentation denoise superres pairwise_registration)
+  DEPENDENCIES driver view_selector segmentation denoise superres pairwise_registration global_alignment modeling)

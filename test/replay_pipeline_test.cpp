@@ -2,6 +2,7 @@
 // ground truth. A textured cylinder at 15 views (24 degrees apart): symmetric geometry that ICP alone
 // cannot register, so the SIFT term has to do its work.
 #include <cmath>
+#include <fstream>
 #include <mutex>
 
 #include <gtest/gtest.h>
@@ -11,7 +12,9 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
+#include "kinect3d/ModelStatus.h"
 #include "kinect3d/RegisteredView.h"
+#include "kinect3d/ViewPoses.h"
 #include "kinect3d_capture/views_folder.h"
 
 namespace {
@@ -19,10 +22,20 @@ namespace {
 std::mutex mutex;
 std::vector<kinect3d::RegisteredView::ConstPtr> received;
 bool complete = false;
+kinect3d::ViewPoses::ConstPtr aligned;
+kinect3d::ModelStatus::ConstPtr model_status;
 
 void onView(const kinect3d::RegisteredView::ConstPtr& view) {
   std::lock_guard<std::mutex> lock(mutex);
   received.push_back(view);
+}
+void onAligned(const kinect3d::ViewPoses::ConstPtr& poses) {
+  std::lock_guard<std::mutex> lock(mutex);
+  if (poses->final) aligned = poses;
+}
+void onModelStatus(const kinect3d::ModelStatus::ConstPtr& status) {
+  std::lock_guard<std::mutex> lock(mutex);
+  model_status = status;
 }
 void onComplete(const std_msgs::Empty::ConstPtr&) {
   std::lock_guard<std::mutex> lock(mutex);
@@ -41,11 +54,15 @@ TEST(ReplayPipeline, EveryViewIsRegisteredNearTheGroundTruthAndOnTf) {
   tf2_ros::TransformListener tf_listener(tf_buffer);
   ros::Subscriber sub = nh.subscribe("registration/views", 50, onView);
   ros::Subscriber done = nh.subscribe("scan/complete", 1, onComplete);
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(270.0);
+  ros::Subscriber aligned_sub = nh.subscribe("alignment/poses", 1, onAligned);
+  ros::Subscriber status_sub = nh.subscribe("model/status", 5, onModelStatus);
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(330.0);
   while (ros::ok() && ros::WallTime::now() < deadline) {
     {
       std::lock_guard<std::mutex> lock(mutex);
-      if (static_cast<int>(received.size()) >= views && complete) break;
+      if (static_cast<int>(received.size()) >= views && complete && aligned && model_status &&
+          (model_status->stage == "done" || model_status->stage == "failed"))
+        break;
     }
     ros::WallDuration(0.1).sleep();
   }
@@ -91,6 +108,42 @@ TEST(ReplayPipeline, EveryViewIsRegisteredNearTheGroundTruthAndOnTf) {
   const std::string last = "kinect3d_view_" + std::to_string(last_registered);
   EXPECT_TRUE(tf_buffer.canTransform("object", last, ros::Time(0), ros::Duration(5.0)))
       << "object -> " << last << " is not on /tf_static";
+
+  // Global alignment closed the loop of the full turn; every aligned pose is near the truth in absolute
+  // terms now (pairwise drift removed), and the view frames on /tf_static carry the aligned poses.
+  ASSERT_TRUE(aligned) << "no final poses on alignment/poses";
+  EXPECT_EQ(static_cast<int>(aligned->view_ids.size()), registered);
+  ASSERT_EQ(aligned->loop_closures.size(), 1u) << "no loop closure detected";
+  EXPECT_GE(aligned->loop_closures[0].end - aligned->loop_closures[0].start, static_cast<uint32_t>(views / 2));
+  for (size_t i = 0; i < aligned->view_ids.size(); ++i) {
+    Eigen::Isometry3d pose;
+    tf2::fromMsg(aligned->poses[i], pose);
+    const Eigen::Isometry3d expected = *truth.groundTruth(aligned->view_ids[i]);
+    const double angle = Eigen::AngleAxisd(expected.rotation().transpose() * pose.rotation()).angle() * 180.0 / M_PI;
+    EXPECT_LT(angle, 1.5) << "view " << aligned->view_ids[i] << " after global alignment, rotation error (deg)";
+  }
+  const std::string aligned_last = "kinect3d_view_" + std::to_string(aligned->view_ids.back());
+  Eigen::Isometry3d on_tf = Eigen::Isometry3d::Identity(), final_pose;
+  tf2::fromMsg(aligned->poses.back(), final_pose);
+  for (int attempt = 0; attempt < 50; ++attempt) {  // the update reaches /tf_static a moment after alignment/poses
+    if (tf_buffer.canTransform("object", aligned_last, ros::Time(0)))
+      on_tf = tf2::transformToEigen(tf_buffer.lookupTransform("object", aligned_last, ros::Time(0)));
+    if (on_tf.isApprox(final_pose, 1e-6)) break;
+    ros::WallDuration(0.1).sleep();
+  }
+  EXPECT_TRUE(on_tf.isApprox(final_pose, 1e-6)) << aligned_last << " on /tf_static is not the aligned pose";
+
+  // The modeling node built and wrote the coloured mesh from the aligned views.
+  ASSERT_TRUE(model_status) << "nothing on model/status";
+  EXPECT_EQ(model_status->stage, "done") << model_status->message;
+  EXPECT_EQ(static_cast<int>(model_status->views), registered);
+  EXPECT_GT(model_status->triangles, 10000u);
+  bool wrote_mesh = false;
+  for (const std::string& path : model_status->output_paths) {
+    EXPECT_TRUE(std::ifstream(path).good()) << path;
+    wrote_mesh = wrote_mesh || path.size() > 9 && path.substr(path.size() - 9) == "model.ply";
+  }
+  EXPECT_TRUE(wrote_mesh) << "model.ply is not among the files written";
 }
 
 int main(int argc, char** argv) {

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- The processing chain after the driver: view selection, segmentation, denoising,
-     super-resolution and pairwise registration (DESIGN.md section 2). Included by live.launch and
+     super-resolution, pairwise registration, global alignment and modeling (DESIGN.md section 2). Included by live.launch and
      replay.launch; each node reads its parameters from launch/config/<node>.yaml. -->
 <launch>
   <arg name="camera" default="camera" doc="namespace of the driver topics (camera/rgb/..., camera/depth_registered/...)"/>
@@ -37,5 +37,15 @@
 
   <node pkg="kinect3d" type="pairwise_registration" name="pairwise_registration" output="screen">
     <rosparam command="load" file="$(find kinect3d)/launch/config/pairwise_registration.yaml"/>
+  </node>
+
+  <node pkg="kinect3d" type="global_alignment" name="global_alignment" output="screen">
+    <rosparam command="load" file="$(find kinect3d)/launch/config/global_alignment.yaml"/>
+  </node>
+
+  <!-- On Ctrl-C the modeling node builds and writes the views not yet built (save_on_shutdown). -->
+  <node pkg="kinect3d" type="modeling" name="modeling" output="screen">
+    <rosparam command="load" file="$(find kinect3d)/launch/config/modeling.yaml"/>
+    <param name="output_dir" value="$(arg output_dir)"/>
   </node>
 </launch>

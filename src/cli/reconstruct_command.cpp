@@ -8,9 +8,6 @@
 #include <fstream>
 #include <iostream>
 
-#include <pcl/io/obj_io.h>
-#include <pcl/io/pcd_io.h>
-#include <pcl/io/ply_io.h>
 #include <nlohmann/json.hpp>
 
 #include "cli/command.h"
@@ -19,6 +16,7 @@
 #include "kinect3d_capture/views_folder.h"
 #include "kinect3d_modeling/model_builder.h"
 #include "kinect3d_modeling/model_evaluation.h"
+#include "kinect3d_modeling/model_writer.h"
 #include "kinect3d_modeling/reconstruction_pipeline.h"
 #include "ros/bag_frame_source.h"
 
@@ -198,25 +196,10 @@ int runReconstruct(int argc, char** argv) {
   if (registered > 0) {
     BuiltModel model;
     ModelBuilder().compute(model_views, model);
-    const std::string cloud_path = (fs::path(out) / "model_cloud.ply").string();
-    pcl::io::savePLYFileBinary(cloud_path, *model.smoothed);
-    std::vector<std::string> written = {cloud_path};
+    std::vector<std::string> wanted = {"cloud_ply"};
     std::stringstream list(formats);
-    for (std::string f; std::getline(list, f, ',');) {
-      const std::string path = (fs::path(out) / ("model." + f)).string();
-      int rc = 0;
-      if (f == "ply") {
-        rc = pcl::io::savePLYFileBinary(path, model.mesh);
-      } else if (f == "obj") {
-        rc = pcl::io::saveOBJFile(path, model.mesh);
-      } else if (f == "pcd") {
-        rc = pcl::io::savePCDFileBinary(path, *model.smoothed);
-      } else {
-        throw InputError("--formats: unknown format '" + f + "' (ply, obj, pcd)");
-      }
-      if (rc != 0) throw InputError(path + ": cannot write");
-      written.push_back(path);
-    }
+    for (std::string f; std::getline(list, f, ',');) wanted.push_back(f);
+    const std::vector<std::string> written = writeModel(model, out, wanted);
     std::printf("model: %zu fused points, %zu after MLS, %zu triangles\n", model.fused->size(), model.smoothed->size(),
                 model.triangles());
     report["model"] = {{"fused_points", model.fused->size()},

@@ -5,8 +5,9 @@
 // pairwise result). Registered views become frames object -> kinect3d_view_<k> on /tf_static; a
 // failed view is published with result.success false and no tf, and is not merged. Lazily published:
 // `registration/model_cloud` (the downsampled model, PointCloud2 in `object`). Service
-// `registration/reset` starts a new scan. Parameters: launch/config/pairwise_registration.yaml (the
-// same names as `kinect3d register` options).
+// `registration/reset` starts a new scan. The final poses of global_alignment (`alignment/poses`)
+// replace the kinect3d_view_<k> frames on /tf_static (this node owns them). Parameters:
+// launch/config/pairwise_registration.yaml (the same names as `kinect3d register` options).
 #include <atomic>
 #include <mutex>
 #include <sstream>
@@ -22,6 +23,7 @@
 
 #include "kinect3d/RGBDView.h"
 #include "kinect3d/RegisteredView.h"
+#include "kinect3d/ViewPoses.h"
 #include "kinect3d_capture/error.h"
 #include "kinect3d_registration/incremental_registration.h"
 #include "ros/conversions.h"
@@ -64,6 +66,7 @@ class PairwiseRegistrationNode {
     views_pub_ = nh_.advertise<kinect3d::RegisteredView>("registration/views", 20);
     model_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("registration/model_cloud", 1, true);
     reset_srv_ = nh_.advertiseService("registration/reset", &PairwiseRegistrationNode::onReset, this);
+    aligned_sub_ = nh_.subscribe("alignment/poses", 1, &PairwiseRegistrationNode::onAlignedPoses, this);
     ROS_INFO_STREAM("pairwise_registration: "
                     << sub_.getTopic() << " -> " << views_pub_.getTopic() << ", " << model_pub_.getTopic()
                     << ", /tf_static; target " << target << ", coarse " << coarse << ", fine " << fine << ", metric "
@@ -87,6 +90,24 @@ class PairwiseRegistrationNode {
     res.message = "registration reset: the next view defines the object frame";
     ROS_INFO_STREAM("pairwise_registration: " << res.message);
     return true;
+  }
+
+  // Global alignment corrected the poses: the view frames on /tf_static follow (sendTransform replaces a
+  // frame already sent with the same child id).
+  void onAlignedPoses(const kinect3d::ViewPoses::ConstPtr& msg) {
+    std::vector<geometry_msgs::TransformStamped> transforms;
+    for (size_t i = 0; i < msg->view_ids.size() && i < msg->poses.size(); ++i) {
+      Eigen::Isometry3d pose;
+      tf2::fromMsg(msg->poses[i], pose);
+      geometry_msgs::TransformStamped tf = tf2::eigenToTransform(pose);
+      tf.header.stamp = msg->header.stamp;
+      tf.header.frame_id = "object";
+      tf.child_frame_id = "kinect3d_view_" + std::to_string(msg->view_ids[i]);
+      transforms.push_back(tf);
+    }
+    tf_static_.sendTransform(transforms);
+    ROS_INFO_STREAM("pairwise_registration: " << transforms.size() << " view frames on /tf_static updated from "
+                                              << aligned_sub_.getTopic());
   }
 
   void onView(const kinect3d::RGBDView::ConstPtr& msg) {
@@ -181,7 +202,7 @@ class PairwiseRegistrationNode {
   ros::NodeHandle nh_, pnh_;
   std::string input_topic_;
   std::unique_ptr<kinect3d::IncrementalRegistration> registration_;
-  ros::Subscriber sub_;
+  ros::Subscriber sub_, aligned_sub_;
   ros::Publisher views_pub_, model_pub_;
   ros::ServiceServer reset_srv_;
   tf2_ros::StaticTransformBroadcaster tf_static_;

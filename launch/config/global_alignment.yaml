@@ -1,0 +1,16 @@
+# global_alignment (src/nodes/global_alignment_node.cpp): thesis 3.2.3, loop closure detection
+# (Algorithm 3.1) and distribution of the loop's error (eqs. 3.3-3.4) once the scan is complete
+# (kinect3d_registration/global_alignment.h). `kinect3d reconstruct --global-alignment` runs the same.
+frames_topic: superres           # kinect3d/RGBDView whose colour gives the SIFT pairs of the loop edge
+use_sift: true                   # false: geometry only (and no colour frames kept in memory)
+settle_time: 3.0                 # s after scan/complete and the last registered view before aligning
+overlap_distance: 0.006          # m: a point overlaps another view when it has a point this close (f_ij)
+min_overlap: 0.2                 # threshold of Algorithm 3.1 step 2
+min_loop_fraction: 0.5           # the loop pair spans at least this fraction of the views (one 360 deg turn)
+max_iterations: 5                # rounds of loop registration + distribution
+rotation_tolerance_deg: 0.02     # converged when a round corrects less than this ...
+translation_tolerance: 0.0002    # ... and this (m)
+min_fitness: 0.25                # loop registration plausibility: fraction of the end view within 5 mm
+max_rmse: 0.004                  # m
+max_correction_deg: 10.0         # a larger loop correction is a wrong loop match, not drift: poses kept
+max_correction_translation: 0.03 # m, displacement of the object by the correction
