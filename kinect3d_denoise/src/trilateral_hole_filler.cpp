@@ -207,15 +207,18 @@ void TrilateralHoleFiller::compute(const cv::Mat& rgb, const cv::Mat& depth_m, c
   cell_known.assign(cell_count, 0);
   for (int j = 0; j < total; ++j)
     if (state[j] == kKnown && cell[j] > 0) ++cell_known[cell[j]];
-  auto cellMayReachKnown = [&](int j) {
-    int c = cell[j];
-    if (c == 0) {  // p on an edge: its paths start at the surrogate p' (Eq. 4.11)
-      const cv::Point s = kernel.surrogate(j % cols, j / cols);
-      c = cell[s.y * cols + s.x];
-      if (c == 0) return true;  // no non-edge neighbour: paths start at p itself, sweep
-    }
-    return cell_known[c] > 0;
+  // The cell p's paths start in: p's, or for an edge pixel its surrogate p''s (Eq. 4.11); 0 when
+  // p is an edge pixel without a non-edge neighbour (its paths start at p itself).
+  auto originCell = [&](int j) {
+    if (cell[j] != 0) return cell[j];
+    const cv::Point s = kernel.surrogate(j % cols, j / cols);
+    return cell[s.y * cols + s.x];
   };
+  auto cellMayReachKnown = [&](int j) {
+    const int c = originCell(j);
+    return c == 0 || cell_known[c] > 0;
+  };
+  int phase = 0;
 
   // Initialization: every hole pixel into Q, decreasing order of the known fraction of its window.
   BucketQueue& queue = b.queue;
@@ -234,7 +237,10 @@ void TrilateralHoleFiller::compute(const cv::Mat& rgb, const cv::Mat& depth_m, c
     for (int y = std::max(0, v - 1); y <= std::min(rows - 1, v + 1); ++y) {
       for (int x = std::max(0, u - 1); x <= std::min(cols - 1, u + 1); ++x) {
         const int j = y * cols + x;
-        if (state[j] == kDeferred) state[j] = kHole;  // a same-side neighbour may now exist
+        // A waiting pixel may now have a pixel on its side of the edges: in phase 0 only if the
+        // new one is in the cell its paths start in (no other can pass f_r); in phase 1 any.
+        // (An edge pixel, cell 0, supports no one.)
+        if (state[j] == kDeferred && (phase == 1 || originCell(j) == 0 || originCell(j) == cell[i])) state[j] = kHole;
         if (state[j] == kHole) queue.push(double(++count[j]) / window_area(x, y, radius[j]), j, ++stamp[j]);
       }
     }
@@ -245,7 +251,7 @@ void TrilateralHoleFiller::compute(const cv::Mat& rgb, const cv::Mat& depth_m, c
   // reached (a region closed by edges with no depth inside) from the nearest pixels of similar
   // colour whichever side they are on (f_s f_i), or failing that the nearest (f_s); the rest of
   // such a region then fills from these with the full kernel.
-  for (int phase = 0; phase < 2; ++phase) {
+  for (; phase < 2; ++phase) {
     if (phase == 1) {
       bool any = false;
       for (int i = 0; i < total; ++i)

@@ -30,12 +30,14 @@ TrilateralKernel::TrilateralKernel(const TrilateralKernelParams& params, int max
     for (int dv = -ring; dv <= ring; ++dv) {
       for (int du = -ring; du <= ring; ++du) {
         if (std::max(std::abs(du), std::abs(dv)) != ring) continue;
-        Offset o{du, dv, ring, -1, false};
+        Offset o{du, dv, ring, -1, false, 0, 0};
         if (ring > 1) {
           const double f = double(ring - 1) / ring;
           const int pu = static_cast<int>(std::lround(du * f)), pv = static_cast<int>(std::lround(dv * f));
           o.parent = index_of[(pv + reach) * side + (pu + reach)];
           o.diagonal = (pu != du) && (pv != dv);
+          o.pdu = pu;
+          o.pdv = pv;
         } else {
           o.diagonal = du != 0 && dv != 0;
         }
@@ -61,6 +63,7 @@ void TrilateralKernel::setImages(const cv::Mat& rgb, const cv::Mat& edges) {
     cv::compare(edges_, 0, edge_mask_, cv::CMP_NE);
     cv::integral(edge_mask_, edge_integral_, CV_32S);
   }
+  linear_depth_step_ = 0;  // the edge and colour steps may have changed: recompute on next sweep
 }
 
 cv::Point TrilateralKernel::surrogate(int u, int v) const {
@@ -183,6 +186,18 @@ template <bool kEdges, bool kColor, bool kBounds, bool kFallback>
 bool TrilateralKernel::sweep(const cv::Mat& depth, int u, int v, int radius, float* mean) const {
   const int cols = depth.cols, rows = depth.rows;
   const size_t depth_step = depth.step1();
+  if (linear_depth_step_ != depth_step || linear_.size() != offsets_.size()) {
+    // Element offsets of every window offset in the three images, for this depth step.
+    const std::ptrdiff_t es = edges_.empty() ? 0 : std::ptrdiff_t(edges_.step1());
+    const std::ptrdiff_t cs = rgb_.empty() ? 0 : std::ptrdiff_t(rgb_.step1());
+    linear_.resize(offsets_.size());
+    for (size_t i = 0; i < offsets_.size(); ++i) {
+      const Offset& o = offsets_[i];
+      linear_[i] = {o.dv * std::ptrdiff_t(depth_step) + o.du, o.dv * es + o.du, o.dv * cs + 3 * o.du, o.pdv * es + o.du,
+                    o.dv * es + o.pdu};
+    }
+    linear_depth_step_ = depth_step;
+  }
   const float* depth_data = depth.ptr<float>();
   const uint8_t* edge_data = kEdges ? edges_.ptr<uint8_t>() : nullptr;
   const size_t edge_step = kEdges ? edges_.step1() : 0;
@@ -197,8 +212,11 @@ bool TrilateralKernel::sweep(const cv::Mat& depth, int u, int v, int radius, flo
   const int ws = 2 * max_radius_ + 1;
   const double* spatial_centre = spatial_.data() + max_radius_ * ws + max_radius_;
   if (kEdges && blocked_.size() < offsets_.size()) blocked_.resize(offsets_.size());
-  uint8_t* blocked = kEdges ? blocked_.data() : nullptr;
-  auto edge_at = [&](int x, int y) { return edge_data[y * edge_step + x] != 0; };
+  // blocks[i]: the path to offset i's children is blocked (i's path was, or i is an edge pixel).
+  uint8_t* blocks = kEdges ? blocked_.data() : nullptr;
+  const float* depth_origin = depth_data + origin.y * depth_step + origin.x;
+  const uint8_t* edge_origin = kEdges ? edge_data + origin.y * edge_step + origin.x : nullptr;
+  const uint8_t* rgb_origin = kColor ? rgb_data + origin.y * rgb_step + 3 * origin.x : nullptr;
 
   double weight = 0.0, value = 0.0;
   // p itself, when known (denoising): distance 0, same side, same colour.
@@ -225,29 +243,28 @@ bool TrilateralKernel::sweep(const cv::Mat& depth, int u, int v, int radius, flo
     }
     const int x = origin.x + o.du, y = origin.y + o.dv;
     if (kBounds && (x < 0 || y < 0 || x >= cols || y >= rows)) {
-      if (kEdges) blocked[i] = 1;
+      if (kEdges) blocks[i] = 1;
       continue;
     }
+    const LinearOffset& lo = linear_[i];
     bool b = false;
     if (kEdges) {
-      int px = origin.x, py = origin.y;  // the parent pixel (the origin for ring 1, never counted)
-      if (o.parent >= 0) {
-        const Offset& po = offsets_[o.parent];
-        px = origin.x + po.du;
-        py = origin.y + po.dv;
-        b = blocked[o.parent] || edge_at(px, py);
-      }
-      if (!b && o.diagonal) b = edge_at(x, py) && edge_at(px, y);
-      blocked[i] = b;
+      // The parent (the origin for ring 1, never counted) blocks when its path was blocked or it
+      // is an edge pixel; a diagonal step also when both pixels beside it are edges.
+      if (o.parent >= 0) b = blocks[o.parent];
+      if (!b && o.diagonal) b = edge_origin[lo.edge_side_x] && edge_origin[lo.edge_side_y];
+      const bool edge_q = edge_origin[lo.edge] != 0;
+      blocks[i] = b || edge_q;
+      // q on an edge: Eq. 4.9 excludes q from the path, which lets an edge pixel's depth (the
+      // foreground's, where a colour edge lies on the object's rim) reach the hole pixel just
+      // across it; that pixel is then on the "same side" as the whole hole and carries the wrong
+      // depth into it. Edge pixels are ambiguous (that is why p gets a surrogate), so they support
+      // no one.
+      if (b || edge_q) continue;  // f_r
     }
     const int du = x - u, dv = y - v;
-    // q on an edge: Eq. 4.9 excludes q from the path, which lets an edge pixel's depth (the
-    // foreground's, where a colour edge lies on the object's rim) reach the hole pixel just across
-    // it; that pixel is then on the "same side" as the whole hole and carries the wrong depth into
-    // it. Edge pixels are ambiguous (that is why p gets a surrogate), so they support no one.
-    if (kEdges && !b && edge_at(x, y)) continue;
-    if (b || du > radius || du < -radius || dv > radius || dv < -radius || (du == 0 && dv == 0)) continue;  // f_r
-    const float z = depth_data[y * depth_step + x];
+    if (shift && (du > radius || du < -radius || dv > radius || dv < -radius || (du == 0 && dv == 0))) continue;
+    const float z = depth_origin[lo.depth];
     if (std::isnan(z)) continue;
     if (kFallback && nc_open) {
       const double w = spatial_centre[dv * ws + du];
@@ -257,7 +274,7 @@ bool TrilateralKernel::sweep(const cv::Mat& depth, int u, int v, int radius, flo
       if (cut < nc_cutoff_sq) nc_cutoff_sq = cut;
     }
     if (kColor) {
-      const uint8_t* c = rgb_data + y * rgb_step + 3 * x;
+      const uint8_t* c = rgb_origin + lo.rgb;
       const int d0 = int(c[0]) - color_p[0], d1 = int(c[1]) - color_p[1], d2 = int(c[2]) - color_p[2];
       if (d0 * d0 + d1 * d1 + d2 * d2 >= color_threshold_sq_) continue;  // f_i = 0
     }

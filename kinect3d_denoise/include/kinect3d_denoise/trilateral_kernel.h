@@ -73,6 +73,13 @@ class TrilateralKernel {
     int ring;       ///< Chebyshev distance from the path's origin
     int parent;     ///< index of the previous pixel of the path towards the origin (-1 for ring 1)
     bool diagonal;  ///< step parent -> this is diagonal (both side pixels must be checked)
+    int pdu, pdv;   ///< the parent's offset (0, 0 for ring 1: the origin)
+  };
+  /// Offsets in elements of the current images (depth, edges, colour), by offset index: set by
+  /// sweep() for the depth image's step (the edge and colour steps are fixed by setImages()).
+  struct LinearOffset {
+    std::ptrdiff_t depth, edge, rgb;
+    std::ptrdiff_t edge_side_x, edge_side_y;  ///< (du, pdv) and (pdu, dv): the pixels beside a diagonal step
   };
   TrilateralKernelParams params_;
   int max_radius_;
@@ -85,6 +92,8 @@ class TrilateralKernel {
   cv::Mat rgb_, edges_;
   cv::Mat edge_mask_, edge_integral_;     ///< to skip the visibility sweep where a window holds no edge at all
   mutable std::vector<uint8_t> blocked_;  ///< scratch of weightedMean(): one kernel per thread
+  mutable std::vector<LinearOffset> linear_;
+  mutable size_t linear_depth_step_ = 0;
 };
 
 }  // namespace kinect3d
