@@ -25,6 +25,7 @@ add_executable(kinect3d_cli
   cli/bench_superres_command.cpp
   # registration stage
   cli/register_command.cpp
+  cli/align_command.cpp
   cli/register_clouds_command.cpp
   cli/bench_registration_command.cpp
   # modeling stage
