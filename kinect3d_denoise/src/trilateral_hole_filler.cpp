@@ -28,16 +28,18 @@ class BucketQueue {
       heads_[b] = 0;
     }
     std::fill(std::begin(occupied_), std::end(occupied_), 0);
+    top_word_ = 0;
   }
   void push(double fraction, int index, uint32_t stamp) {
     const int b = std::clamp(static_cast<int>(fraction * (kBuckets - 1) + 0.5), 0, kBuckets - 1);
     buckets_[b].push_back({index, stamp});
     occupied_[b >> 6] |= uint64_t(1) << (b & 63);
+    top_word_ = std::max(top_word_, b >> 6);
   }
   bool pop(int* index, uint32_t* stamp) {
     // The highest non-empty bucket from a bitmap of occupied buckets: pops alternate between
     // high and low fractions, and walking down empty buckets one by one dominated the filler.
-    for (int w = kWords - 1; w >= 0; --w) {
+    for (int w = top_word_; w >= 0; --w, top_word_ = std::max(0, w)) {
       while (occupied_[w]) {
         const int b = w * 64 + 63 - __builtin_clzll(occupied_[w]);
         auto& bucket = buckets_[b];
@@ -67,6 +69,7 @@ class BucketQueue {
   std::vector<std::vector<Entry>> buckets_;
   std::vector<size_t> heads_;
   uint64_t occupied_[kWords] = {};
+  int top_word_ = 0;  ///< no bucket above this word is occupied
 };
 
 /// The known (valid or filled) mask as one bit per pixel, so the known count of a window row is a
@@ -110,7 +113,7 @@ class KnownBits {
 struct TrilateralHoleFiller::Buffers {
   std::vector<uint8_t> state, radius;
   std::vector<uint32_t> stamp;
-  std::vector<int> count, cell_known;
+  std::vector<int> count, cell_known, origin_cell;
   KnownBits known;
   BucketQueue queue;
   cv::Mat not_edge, cells;
@@ -209,11 +212,18 @@ void TrilateralHoleFiller::compute(const cv::Mat& rgb, const cv::Mat& depth_m, c
     if (state[j] == kKnown && cell[j] > 0) ++cell_known[cell[j]];
   // The cell p's paths start in: p's, or for an edge pixel its surrogate p''s (Eq. 4.11); 0 when
   // p is an edge pixel without a non-edge neighbour (its paths start at p itself).
-  auto originCell = [&](int j) {
-    if (cell[j] != 0) return cell[j];
-    const cv::Point s = kernel.surrogate(j % cols, j / cols);
-    return cell[s.y * cols + s.x];
-  };
+  std::vector<int>& origin_cell = b.origin_cell;  // of hole pixels, computed once
+  origin_cell.resize(total);
+  for (int j = 0; j < total; ++j) {
+    if (state[j] == kKnown) continue;
+    if (cell[j] != 0) {
+      origin_cell[j] = cell[j];
+    } else {
+      const cv::Point s = kernel.surrogate(j % cols, j / cols);
+      origin_cell[j] = cell[s.y * cols + s.x];
+    }
+  }
+  auto originCell = [&](int j) { return origin_cell[j]; };
   auto cellMayReachKnown = [&](int j) {
     const int c = originCell(j);
     return c == 0 || cell_known[c] > 0;

@@ -137,49 +137,69 @@ void TrilateralKernel::weightedMeanRow3x3(const cv::Mat& depth, int v, float* ou
   // Truncation below one ring would cut ring 1 (p alone): leave that to the sweep.
   const bool interior_row = v >= 2 && v + 2 < depth.rows && params_.truncation >= 1.0;
   const bool color = !rgb_.empty(), edges = !edges_.empty();
+  if (!interior_row || cols < 5) {
+    for (int u = 0; u < cols; ++u)
+      if (!std::isnan(z[u])) weightedMean(depth, u, v, 1, TrilateralTerms::kAll, &out[u]);
+    return;
+  }
   const int ws = 2 * max_radius_ + 1;
   const double* spatial_centre = spatial_.data() + max_radius_ * ws + max_radius_;
-  const size_t depth_step = depth.step1();
-  const size_t edge_step = edges ? edges_.step1() : 0;
+  const std::ptrdiff_t depth_step = depth.step1();
+  const std::ptrdiff_t edge_step = edges ? edges_.step1() : 0;
   const uint8_t* e = edges ? edges_.ptr<uint8_t>(v) : nullptr;
   const uint8_t* c = color ? rgb_.ptr<uint8_t>(v) : nullptr;
-  const size_t rgb_step = color ? rgb_.step1() : 0;
-  for (int u = 0; u < cols; ++u) {
-    const float zp = z[u];
-    if (std::isnan(zp)) continue;
-    // The sweep's own cases: near the image border (bounds), p on an edge (surrogate origin).
-    if (!interior_row || u < 2 || u + 2 >= cols || (edges && e[u])) {
-      weightedMean(depth, u, v, 1, TrilateralTerms::kAll, &out[u]);
-      continue;
-    }
-    // Ring 1 in the sweep's order (dv, then du), p first with weight 1. A ring-1 q is blocked only
-    // by the diagonal rule (both pixels beside a diagonal step are edges), and edge pixels support
-    // no one; a truncation of >= 1 never cuts ring 1.
-    double weight = 1.0, value = zp;
-    for (int dv = -1; dv <= 1; ++dv) {
-      const float* zr = z + dv * static_cast<std::ptrdiff_t>(depth_step);
-      for (int du = -1; du <= 1; ++du) {
-        if (du == 0 && dv == 0) continue;
-        const float zq = zr[u + du];
-        if (std::isnan(zq)) continue;
-        if (edges) {
-          const uint8_t* eq = e + dv * static_cast<std::ptrdiff_t>(edge_step) + u + du;
-          if (*eq) continue;
-          if (du != 0 && dv != 0 && e[u + du] && e[dv * static_cast<std::ptrdiff_t>(edge_step) + u]) continue;
-        }
+  const std::ptrdiff_t rgb_step = color ? rgb_.step1() : 0;
+  // Columns 2 .. cols - 3 of the row, one neighbour offset at a time over the whole row (so the
+  // loops vectorise), in the sweep's order (ring 1: dv, then du), p first with weight 1: every
+  // pixel's sums are the same additions in the same order as weightedMean()'s (adding 0 where q
+  // does not take part changes nothing), so the result is bit for bit the same. A ring-1 q is
+  // blocked only by the diagonal rule (both pixels beside a diagonal step are edges), edge pixels
+  // support no one, and a truncation of >= 1 never cuts ring 1.
+  const int u0 = 2, n = cols - 4;
+  row_weight_.resize(n);
+  row_value_.resize(n);
+  double* weight = row_weight_.data();
+  double* value = row_value_.data();
+  const float* zp = z + u0;
+  for (int k = 0; k < n; ++k) {
+    weight[k] = 1.0;
+    value[k] = zp[k];
+  }
+  for (int dv = -1; dv <= 1; ++dv) {
+    for (int du = -1; du <= 1; ++du) {
+      if (du == 0 && dv == 0) continue;
+      const double w = spatial_centre[dv * ws + du];  // f_s
+      const float* zq = z + dv * depth_step + u0 + du;
+      const uint8_t* eq = edges ? e + dv * edge_step + u0 + du : nullptr;
+      const uint8_t* side_x = edges ? e + u0 + du : nullptr;              // (u + du, v)
+      const uint8_t* side_y = edges ? e + dv * edge_step + u0 : nullptr;  // (u, v + dv)
+      const bool diagonal = du != 0 && dv != 0;
+      const uint8_t* cp = color ? c + 3 * u0 : nullptr;
+      const uint8_t* cq = color ? c + dv * rgb_step + 3 * (u0 + du) : nullptr;
+      for (int k = 0; k < n; ++k) {
+        bool take = !std::isnan(zq[k]);
+        if (edges) take = take && !eq[k] && !(diagonal && side_x[k] && side_y[k]);
         if (color) {
-          const uint8_t* cq = c + dv * static_cast<std::ptrdiff_t>(rgb_step) + 3 * (u + du);
-          const uint8_t* cp = c + 3 * u;
-          const int d0 = int(cq[0]) - cp[0], d1 = int(cq[1]) - cp[1], d2 = int(cq[2]) - cp[2];
-          if (d0 * d0 + d1 * d1 + d2 * d2 >= color_threshold_sq_) continue;  // f_i = 0
+          const int d0 = int(cq[3 * k]) - cp[3 * k], d1 = int(cq[3 * k + 1]) - cp[3 * k + 1],
+                    d2 = int(cq[3 * k + 2]) - cp[3 * k + 2];
+          take = take && d0 * d0 + d1 * d1 + d2 * d2 < color_threshold_sq_;  // f_i
         }
-        const double w = spatial_centre[dv * ws + du];  // f_s
-        weight += w;
-        value += w * zq;
+        weight[k] += take ? w : 0.0;
+        value[k] += take ? w * zq[k] : 0.0;
       }
     }
-    out[u] = static_cast<float>(value / weight);
   }
+  for (int k = 0; k < n; ++k) {
+    const int u = u0 + k;
+    if (std::isnan(z[u])) continue;
+    if (edges && e[u]) {
+      weightedMean(depth, u, v, 1, TrilateralTerms::kAll, &out[u]);  // p on an edge: surrogate origin
+      continue;
+    }
+    out[u] = static_cast<float>(value[k] / weight[k]);
+  }
+  for (int u : {0, 1, cols - 2, cols - 1})  // near the image border: the sweep with bounds
+    if (!std::isnan(z[u])) weightedMean(depth, u, v, 1, TrilateralTerms::kAll, &out[u]);
 }
 
 template <bool kEdges, bool kColor, bool kBounds, bool kFallback>

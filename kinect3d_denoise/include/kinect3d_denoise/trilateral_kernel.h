@@ -93,6 +93,7 @@ class TrilateralKernel {
   cv::Mat edge_mask_, edge_integral_;     ///< to skip the visibility sweep where a window holds no edge at all
   mutable std::vector<uint8_t> blocked_;  ///< scratch of weightedMean(): one kernel per thread
   mutable std::vector<LinearOffset> linear_;
+  mutable std::vector<double> row_weight_, row_value_;  ///< scratch of weightedMeanRow3x3()
   mutable size_t linear_depth_step_ = 0;
 };
 
