@@ -53,6 +53,13 @@ add_dependencies(bad_input_test segmentation denoise superres pairwise_registrat
 target_link_libraries(bad_input_test kinect3d_ros kinect3d_capture ${catkin_LIBRARIES})
 add_rostest(bad_input.test DEPENDENCIES bad_input_test)
 
+# modeling keeps what was built: views received before a shutdown are written as a model.
+catkin_add_executable_with_gtest(modeling_shutdown_test modeling_shutdown_test.cpp EXCLUDE_FROM_ALL)
+target_include_directories(modeling_shutdown_test PRIVATE ${catkin_INCLUDE_DIRS})
+add_dependencies(modeling_shutdown_test modeling ${PROJECT_NAME}_generate_messages_cpp)
+target_link_libraries(modeling_shutdown_test kinect3d_registration kinect3d_capture ${catkin_LIBRARIES})
+add_rostest(modeling_shutdown.test DEPENDENCIES modeling_shutdown_test)
+
 # every launch file parses and names packages and node types that exist (args without defaults, such as
 # replay.launch's bag, are the user's to give)
 find_package(roslaunch REQUIRED)
