@@ -30,6 +30,7 @@ std::mutex mutex;
 std::map<std::string, std::vector<uint32_t>> delivered;  // node -> view ids it published
 std::map<std::string, std::vector<std::string>> errors;  // node -> error messages on /rosout
 std::map<std::string, int> worst_level;                  // hardware id -> worst diagnostic level seen
+std::map<std::string, std::vector<sensor_msgs::Image::ConstPtr>> debug_images;  // debug topic -> images
 
 void onView(const std::string& node, uint32_t view_id) {
   std::lock_guard<std::mutex> lock(mutex);
@@ -129,6 +130,15 @@ TEST(BadInput, EveryNodeRejectsEachFaultByNameAndKeepsTheGoodViews) {
   boost::function<void(const kinect3d::RegisteredView::ConstPtr&)> on_registered =
       [](const kinect3d::RegisteredView::ConstPtr& v) { onView("pairwise_registration", v->view_id); };
   subs.push_back(nh.subscribe<kinect3d::RegisteredView>("registration/views", 20, on_registered));
+  // The debug topics are lazy: subscribing here makes the nodes publish them.
+  for (const std::string& topic : {"segmentation/mask", "denoise/depth", "denoise/edges", "superres/depth"}) {
+    boost::function<void(const sensor_msgs::Image::ConstPtr&)> on_image =
+        [topic](const sensor_msgs::Image::ConstPtr& m) {
+          std::lock_guard<std::mutex> lock(mutex);
+          debug_images[topic].push_back(m);
+        };
+    subs.push_back(nh.subscribe<sensor_msgs::Image>(topic, 20, on_image));
+  }
   subs.push_back(nh.subscribe("/rosout", 200, onLog));
   subs.push_back(nh.subscribe("/diagnostics", 200, onDiagnostics));
 
@@ -175,6 +185,19 @@ TEST(BadInput, EveryNodeRejectsEachFaultByNameAndKeepsTheGoodViews) {
   ros::WallDuration(3.0).sleep();  // late logs, diagnostics and anything extra
 
   std::lock_guard<std::mutex> lock(mutex);
+  // Each good view also appears on the debug topics, in the encoding and size rviz expects.
+  const std::map<std::string, std::pair<std::string, uint32_t>> expected_debug = {
+      {"segmentation/mask", {enc::MONO8, 640}},
+      {"denoise/depth", {enc::TYPE_32FC1, 640}},
+      {"denoise/edges", {enc::MONO8, 640}},
+      {"superres/depth", {enc::TYPE_32FC1, 1280}}};
+  for (const auto& [topic, format] : expected_debug) {
+    EXPECT_EQ(debug_images[topic].size(), 2u) << topic;
+    for (const auto& image : debug_images[topic]) {
+      EXPECT_EQ(image->encoding, format.first) << topic;
+      EXPECT_EQ(image->width, format.second) << topic;
+    }
+  }
   for (const std::string& node : kNodes) {
     EXPECT_EQ(delivered[node], (std::vector<uint32_t>{0, 1})) << node << " must pass on exactly the two good views";
     EXPECT_EQ(worst_level[node], diagnostic_msgs::DiagnosticStatus::ERROR)
