@@ -150,7 +150,7 @@ void DepthEdgeExtractor::compute(const cv::Mat& rgb, const cv::Mat& depth_m, Dep
       const double z_mean = sz / n;
       step = std::max(1e-6, p.quantisation_step_per_m2 * z_mean * z_mean);
     }
-    const double ca = coeffs[0] / step, cb = coeffs[1] / step, cc = coeffs[2] / step;
+    const double ca = coeffs[0] / step, cb = coeffs[1] / step, cc = coeffs[2] / step, inv_step = 1.0 / step;
     const double norm = std::sqrt(ca * ca + cb * cb + 1.0);  // Eq. 4.4
     if (n < 3) continue;
     double sum = 0, sum_sq = 0;
@@ -160,12 +160,13 @@ void DepthEdgeExtractor::compute(const cv::Mat& rgb, const cv::Mat& depth_m, Dep
       const double dy = v - e.y;
       for (int u = win.x; u < win.x + win.width; u += stride) {
         if (hole[u]) continue;
-        const double gamma = std::abs(z[u] / step - ca * (u - e.x) - cb * dy - cc) / norm;
-        sum += gamma;
-        sum_sq += gamma * gamma;
+        const double residual = std::abs(z[u] * inv_step - ca * (u - e.x) - cb * dy - cc);
+        sum += residual;
+        sum_sq += residual * residual;
       }
     }
-    const double variance = sum_sq / n - (sum / n) * (sum / n);
+    // Eq. 4.4's division by the plane's norm, once for the sums (var(g / k) = var(g) / k^2).
+    const double variance = (sum_sq / n - (sum / n) * (sum / n)) / (norm * norm);
     if (variance > p.plane_variance_threshold) {  // Eq. 4.5
       flagged.at<uint8_t>(e) = 255;
       flagged_points.push_back(e);

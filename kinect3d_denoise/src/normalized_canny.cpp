@@ -90,7 +90,12 @@ void normalizedCanny(const cv::Mat& image, const NormalizedCannyParams& params, 
   // (L2); picking it here lets Canny run on one channel.
   b.dx16.create(image.size(), CV_16SC1);
   b.dy16.create(image.size(), CV_16SC1);
-  for (int v = 0; v < image.rows; ++v) {
+  if (channels == 1 && gain.empty()) {
+    // OpenCV's own conversion: the same float product and rounding as below, vectorised.
+    b.dx.convertTo(b.dx16, CV_16S, alpha);
+    b.dy.convertTo(b.dy16, CV_16S, alpha);
+  }
+  for (int v = 0; v < image.rows && !(channels == 1 && gain.empty()); ++v) {
     const float* px = b.dx.ptr<float>(v);
     const float* py = b.dy.ptr<float>(v);
     const float* g = gain.empty() ? nullptr : gain.ptr<float>(v);
