@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.h"
+#include "cli/json_file.h"
 #include "kinect3d_capture/error.h"
 #include "kinect3d_capture/frame_source.h"
 #include "kinect3d_capture/trajectory.h"
@@ -84,7 +85,7 @@ int runAlign(int argc, char** argv) {
       {"end_view", result.end_view},        {"overlap", result.loop.overlap}, {"sift_pairs", result.sift_inliers},
       {"rounds", result.iterations},        {"converged", result.converged},  {"correction_deg", result.correction_deg},
       {"milliseconds", result.milliseconds}};
-  std::ofstream(report) << json.dump(2) << "\n";
+  writeJsonFile(report, json, "alignment report");
   std::printf("wrote %s and %s\n", out.c_str(), report.c_str());
   return result.aligned ? 0 : 3;
 }

@@ -21,6 +21,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "cli/bench.h"
+#include "cli/json_file.h"
 #include "cli/superres_options.h"
 #include "kinect3d_capture/depth_conversion.h"
 #include "kinect3d_capture/error.h"
@@ -241,9 +242,7 @@ int runBenchSuperres(int argc, char** argv) {
     const nlohmann::json report = {{"benchmark", "superres"}, {"data", data},      {"threads", threads},
                                    {"params", params_json},   {"rows", rows_json}, {"summary", summary},
                                    {"speed_640x480", speed}};
-    std::ofstream out(json);
-    if (!out) throw InputError(json + ": cannot write");
-    out << report.dump(2) << "\n";
+    writeJsonFile(json, report, "benchmark JSON");
     std::printf("wrote %s\n", json.c_str());
   }
   return 0;

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.h"
+#include "cli/json_file.h"
 #include "kinect3d_capture/error.h"
 #include "kinect3d_capture/triangle_mesh.h"
 #include "kinect3d_capture/views_folder.h"
@@ -243,7 +244,7 @@ int runReconstruct(int argc, char** argv) {
                             {"pairwise_worst_rotation_deg", pairwise_worst}};
   }
   const std::string report_path = (fs::path(out) / "report.json").string();
-  std::ofstream(report_path) << report.dump(2) << "\n";
+  writeJsonFile(report_path, report, "reconstruction report");
   std::printf("wrote %s/poses.txt and %s\n", out.c_str(), report_path.c_str());
   return registered > 0 ? 0 : 1;
 }

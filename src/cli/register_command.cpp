@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.h"
+#include "cli/json_file.h"
 #include "cli/registration_options.h"
 #include "kinect3d_capture/error.h"
 #include "kinect3d_capture/frame_source.h"
@@ -100,9 +101,7 @@ int runRegister(int argc, char** argv) {
       {"dir", dir},           {"target", reg.target}, {"coarse", reg.coarse},    {"fine", reg.fine},
       {"metric", reg.metric}, {"sensor", reg.sensor}, {"views", source->size()}, {"registered", poses.size()},
       {"pairs", pairs}};
-  std::ofstream f(report);
-  if (!f) throw InputError(report + ": cannot write the registration report");
-  f << doc.dump(2) << "\n";
+  writeJsonFile(report, doc, "registration report");
   std::printf("registered %zu of %zu views; wrote %s and %s\n", poses.size(), source->size(), out.c_str(),
               report.c_str());
   return poses.size() == source->size() ? 0 : 3;
