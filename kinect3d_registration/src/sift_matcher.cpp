@@ -57,7 +57,28 @@ void SiftFeatureMatcher::extract(const RGBDFrame& frame, SiftFeatures& features)
   cv::cvtColor(frame.rgb(roi), gray, cv::COLOR_RGB2GRAY);
   std::vector<cv::KeyPoint> keypoints;
   cv::Mat descriptors;
-  sift_->detectAndCompute(gray, valid(roi), keypoints, descriptors);
+  // A small object image (Kinect v2's 512x424 puts a mug at 0.8 m on ~40x50 pixels) is enlarged
+  // before detection so that SIFT's scale space has octaves to spare on it; keypoints are mapped back.
+  const cv::Rect object = cv::boundingRect(valid);
+  const double upscale =
+      parameters_.min_object_size_px > 0
+          ? std::clamp(parameters_.min_object_size_px / std::max(1.0, std::sqrt(static_cast<double>(object.area()))),
+                       1.0, parameters_.max_upscale)
+          : 1.0;
+  cv::Mat detection_mask = valid(roi);
+  if (upscale > 1.0) {
+    cv::resize(gray, gray, cv::Size(), upscale, upscale, cv::INTER_CUBIC);
+    cv::resize(detection_mask, detection_mask, gray.size(), 0, 0, cv::INTER_NEAREST);
+  }
+  sift_->detectAndCompute(gray, detection_mask, keypoints, descriptors);
+  if (upscale > 1.0) {
+    for (cv::KeyPoint& kp : keypoints) {
+      // Pixel-centre convention of CameraIntrinsics::scaled: u = (u' + 0.5) / s - 0.5.
+      kp.pt.x = static_cast<float>((kp.pt.x + 0.5) / upscale - 0.5);
+      kp.pt.y = static_cast<float>((kp.pt.y + 0.5) / upscale - 0.5);
+      kp.size = static_cast<float>(kp.size / upscale);
+    }
+  }
 
   const CameraIntrinsics& k = frame.intrinsics;
   for (size_t i = 0; i < keypoints.size(); ++i) {

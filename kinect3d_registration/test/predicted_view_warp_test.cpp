@@ -1,6 +1,10 @@
 #include "kinect3d_registration/predicted_view_warp.h"
 
+#include <algorithm>
+#include <vector>
+
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "kinect3d_capture/error.h"
 #include "kinect3d_registration/sift_matcher.h"
@@ -68,10 +72,12 @@ TEST(PredictedViewWarp, WarpedFeaturesCarryTheReferencesOwnPoints) {
   const RGBDFrame reference = kinect3d_test::renderTurntableView(scene, 20.0, 0);
   const RGBDFrame current = kinect3d_test::renderTurntableView(scene, 50.0, 1);
   const Eigen::Matrix4d truth = scene.pose(20.0).inverse() * scene.pose(50.0);
-  // The prediction is off by 2 degrees: the pairs must still measure the true motion.
+  // The prediction is off by 5 degrees (~5 mm at the box's faces): the pairs must measure the true
+  // motion, not the predicted one.
   Eigen::Matrix4d predicted = truth;
   predicted.topLeftCorner<3, 3>() =
-      Eigen::AngleAxisd(2.0 * M_PI / 180.0, scene.axis()).toRotationMatrix() * truth.topLeftCorner<3, 3>();
+      Eigen::AngleAxisd(5.0 * M_PI / 180.0, scene.axis()).toRotationMatrix() * truth.topLeftCorner<3, 3>();
+  predicted.topRightCorner<3, 1>() = scene.centre() - predicted.topLeftCorner<3, 3>() * scene.centre();
   RGBDFrame warped;
   cv::Mat reference_pixel;
   PredictedViewWarp().compute(current, reference, predicted, warped, reference_pixel);
@@ -82,12 +88,17 @@ TEST(PredictedViewWarp, WarpedFeaturesCarryTheReferencesOwnPoints) {
   FeatureMatches m;
   matcher.match(current_features, warped_features, m);
   ASSERT_GE(m.size(), 6u);
-  int correct = 0;
-  for (size_t i = 0; i < m.size(); ++i) {
-    const Eigen::Vector3d p = truth.topLeftCorner<3, 3>() * m.source[i].cast<double>() + truth.topRightCorner<3, 1>();
-    correct += (p - m.target[i].cast<double>()).norm() < 0.005;  // 2 degrees at the box's size: ~3-4 mm
-  }
-  EXPECT_GT(correct, 0.7 * m.size());
+  auto median_residual = [&](const Eigen::Matrix4d& T) {
+    std::vector<double> r;
+    for (size_t i = 0; i < m.size(); ++i)
+      r.push_back(
+          (T.topLeftCorner<3, 3>() * m.source[i].cast<double>() + T.topRightCorner<3, 1>() - m.target[i].cast<double>())
+              .norm());
+    std::nth_element(r.begin(), r.begin() + r.size() / 2, r.end());
+    return r[r.size() / 2];
+  };
+  EXPECT_LT(median_residual(truth), 0.003);
+  EXPECT_LT(median_residual(truth), 0.5 * median_residual(predicted));
 }
 
 TEST(PredictedViewWarp, ReferenceWithoutColourThrows) {

@@ -59,6 +59,13 @@ struct SiftMatcherParameters {
   float max_depth_residual = 0.003f;
   /// Detection runs on the mask's bounding box plus this margin only (SIFT cost scales with area).
   int roi_margin_px = 24;
+  /// When the object's mask box covers fewer than min_object_size_px^2 pixels, the detection image is
+  /// enlarged (bicubic) by min_object_size_px / sqrt(area), at most max_upscale; 0 = never. At 0.8 m
+  /// a mug covers ~80x90 pixels at Kinect v1 and ~40x50 at Kinect v2 (f 365): Lowe's doubled first
+  /// octave still leaves too few keypoints there (measured: no Kinect v2 mug pair registered at 1x,
+  /// every one at 2.5x); a box of 16 cm (~130 pixels) is left as it is.
+  double min_object_size_px = 120.0;
+  double max_upscale = 3.0;
   /// Noise model giving FeatureMatches::sigma.
   DepthNoiseModel noise;
   /// Guided matching (matchGuided): a target keypoint is a candidate for a source keypoint only when
