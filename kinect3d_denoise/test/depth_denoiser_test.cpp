@@ -89,6 +89,36 @@ TEST(DepthDenoiser, OneDenoiserOverAStreamGivesWhatFreshOnesGive) {
   EXPECT_EQ(cv::countNonZero((a != b) & (a == a)), 0);
 }
 
+TEST(DepthDenoiser, FaintColourEdgeKeepsTheForegroundOutOfItsShadow) {
+  // A foreground square (depth 1) on a background (depth 2 + a slight slant) of almost its colour
+  // (6 grey levels apart, under the global Canny thresholds because of a black/white edge elsewhere),
+  // with a 6 px shadow hole on the background left of the square, as a Kinect casts it. The shadow
+  // region's low colour variance lowers the thresholds there (4.2.1), the faint edge bounds it (E2),
+  // and the hole must be filled from the background: no foreground depth leaks into it.
+  const int size = 80;
+  cv::Mat rgb(size, size, CV_8UC3, cv::Scalar(100, 100, 100));
+  cv::Mat depth(size, size, CV_32FC1);
+  for (int v = 0; v < size; ++v)
+    for (int u = 0; u < size; ++u) depth.at<float>(v, u) = 2.0f + 0.001f * u;
+  const cv::Rect square(30, 20, 30, 40);
+  depth(square).setTo(1.0f);
+  rgb(square).setTo(cv::Scalar(106, 106, 106));
+  rgb.colRange(0, 6).setTo(cv::Scalar(0, 0, 0));  // the strong edge
+  rgb.colRange(6, 10).setTo(cv::Scalar(255, 255, 255));
+  const cv::Rect shadow(square.x - 6, square.y, 6, square.height);
+  depth(shadow).setTo(kNaN);
+  cv::Mat out, edges;
+  DepthDenoiser().compute(rgb, depth, cv::Mat(), out, &edges);
+  ASSERT_EQ(kinect3d_test::nanCount(out(shadow)), 0);
+  int leaked = 0;
+  for (int v = shadow.y; v < shadow.y + shadow.height; ++v)
+    for (int u = shadow.x; u < shadow.x + shadow.width; ++u) leaked += out.at<float>(v, u) < 1.9f;
+  EXPECT_EQ(leaked, 0);
+  // ... and the square keeps its own depth right up to its rim.
+  for (int v = square.y + 1; v < square.y + square.height - 1; ++v)
+    EXPECT_NEAR(out.at<float>(v, square.x), 1.0f, 1e-4f) << v;
+}
+
 TEST(DepthDenoiser, WithAMaskFillsInsideItsDilationAndReturnsDepthMasked) {
   cv::Mat depth(60, 60, CV_32FC1, cv::Scalar(1.f));
   cv::Mat rgb(60, 60, CV_8UC3, cv::Scalar(100, 100, 100));
