@@ -148,3 +148,34 @@ TEST(SiftFeatureMatcher, GuidedMatchingFindsMoreCorrectMatchesAtAGrazingTurnAndN
   EXPECT_LT(guided.size(), 12u);
   EXPECT_EQ(correctFraction(guided, b_to_a, 0.01), 0.0);
 }
+
+TEST(SiftFeatureMatcher, SmallObjectImageIsEnlargedForDetectionAndKeypointsMapBack) {
+  // At 1.3 m the cylinder covers ~50 pixels across: enlarged detection finds more correct matches, and
+  // the keypoints come back in the frame's own pixels (inside the mask, at the depth there).
+  TurntableScene scene;
+  scene.distance = 1.3;
+  const RGBDFrame a = kinect3d_test::renderTurntableView(scene, 0.0, 0);
+  const RGBDFrame b = kinect3d_test::renderTurntableView(scene, 24.0, 1);
+  SiftMatcherParameters plain;
+  plain.min_object_size_px = 0.0;
+  auto correct_matches = [&](const SiftMatcherParameters& p, SiftFeatures& fa) {
+    SiftFeatureMatcher matcher(p);
+    SiftFeatures fb;
+    matcher.extract(a, fa);
+    matcher.extract(b, fb);
+    FeatureMatches m;
+    matcher.match(fb, fa, m);
+    return correctFraction(m, scene.pose(24.0), 0.01) * m.size();
+  };
+  SiftFeatures plain_features, enlarged_features;
+  const double plain_correct = correct_matches(plain, plain_features);
+  const double enlarged_correct = correct_matches(SiftMatcherParameters{}, enlarged_features);
+  EXPECT_GT(enlarged_features.size(), plain_features.size());
+  EXPECT_GT(enlarged_correct, plain_correct);
+  for (size_t i = 0; i < enlarged_features.size(); ++i) {
+    const int u = static_cast<int>(std::lround(enlarged_features.keypoints[i].pt.x)),
+              v = static_cast<int>(std::lround(enlarged_features.keypoints[i].pt.y));
+    EXPECT_EQ(a.mask.at<uint8_t>(v, u), 255);
+    EXPECT_NEAR(enlarged_features.points[i].z(), a.depth.at<float>(v, u), 0.02);
+  }
+}
