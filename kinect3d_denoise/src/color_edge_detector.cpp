@@ -35,7 +35,7 @@ struct ColorMoments {
 }  // namespace
 
 struct ColorEdgeDetector::Buffers {
-  cv::Mat color, regions, labels, gain;
+  cv::Mat regions, labels, gain;
   NormalizedCannyBuffers canny;
   std::vector<ColorMoments> moments;
   std::vector<float> region_gain;
@@ -46,8 +46,10 @@ void ColorEdgeDetector::compute(const cv::Mat& rgb, const cv::Mat& holes, cv::Ma
   if (!holes.empty() && (holes.type() != CV_8UC1 || holes.size() != rgb.size()))
     throw InputError("colour edges: hole mask must be CV_8UC1 of the colour image's size");
   Buffers& b = buffers_.get();
-  cv::Mat& color = b.color;
-  rgb.convertTo(color, CV_32FC3, 1.0 / 255.0);
+  // Colours in [0, 1] as rgb.convertTo(CV_32F, 1 / 255) gives them (a float product per value).
+  float unit_color[256];
+  const float to_unit = static_cast<float>(1.0 / 255.0);
+  for (int k = 0; k < 256; ++k) unit_color[k] = float(k) * to_unit;
 
   cv::Mat gain;  // empty: no adaptive threshold
   if (params_.adaptive_in_holes && !holes.empty() && cv::countNonZero(holes) > 0) {
@@ -67,12 +69,13 @@ void ColorEdgeDetector::compute(const cv::Mat& rgb, const cv::Mat& holes, cv::Ma
     std::vector<ColorMoments>& moments = b.moments;
     moments.assign(count, ColorMoments());
     ColorMoments image_moments;
-    for (int v = 0; v < color.rows; ++v) {
-      const cv::Vec3f* c = color.ptr<cv::Vec3f>(v);
+    for (int v = 0; v < rgb.rows; ++v) {
+      const cv::Vec3b* c = rgb.ptr<cv::Vec3b>(v);
       const int* l = labels.ptr<int>(v);
-      for (int u = 0; u < color.cols; ++u) {
-        image_moments.add(c[u]);
-        if (l[u] > 0) moments[l[u]].add(c[u]);
+      for (int u = 0; u < rgb.cols; ++u) {
+        const cv::Vec3f cu(unit_color[c[u][0]], unit_color[c[u][1]], unit_color[c[u][2]]);
+        image_moments.add(cu);
+        if (l[u] > 0) moments[l[u]].add(cu);
       }
     }
     const double image_var = image_moments.variance();
@@ -83,15 +86,15 @@ void ColorEdgeDetector::compute(const cv::Mat& rgb, const cv::Mat& holes, cv::Ma
       scale = std::clamp(scale, params_.min_threshold_scale, 1.0);
       region_gain[r] = static_cast<float>(1.0 / scale);
     }
-    b.gain.create(color.size(), CV_32FC1);
+    b.gain.create(rgb.size(), CV_32FC1);
     gain = b.gain;
-    for (int v = 0; v < color.rows; ++v) {
+    for (int v = 0; v < rgb.rows; ++v) {
       const int* l = labels.ptr<int>(v);
       float* g = gain.ptr<float>(v);
-      for (int u = 0; u < color.cols; ++u) g[u] = region_gain[l[u]];
+      for (int u = 0; u < rgb.cols; ++u) g[u] = region_gain[l[u]];
     }
   }
-  normalizedCanny(color, params_.canny, edges, gain, &b.canny);
+  normalizedCanny(rgb, params_.canny, edges, gain, &b.canny);  // exact integer gradients of the 8-bit image
 }
 
 }  // namespace kinect3d

@@ -26,32 +26,21 @@ bool blurIsIdentity(double sigma) {
   return (1.0 - centre) < 1e-12;
 }
 
-}  // namespace
-
-void normalizedCanny(const cv::Mat& image, const NormalizedCannyParams& params, cv::Mat& edges, const cv::Mat& gain,
-                     NormalizedCannyBuffers* buffers) {
-  CV_Assert(image.depth() == CV_32F && (image.channels() == 1 || image.channels() == 3));
-  CV_Assert(gain.empty() || (gain.type() == CV_32FC1 && gain.size() == image.size()));
-  NormalizedCannyBuffers local;
-  NormalizedCannyBuffers& b = buffers ? *buffers : local;
-  const cv::Mat* smoothed = &image;
-  // The thesis' sigma of 0.1 is (numerically) no smoothing at all: skip the copy it would cost.
-  if (params.gaussian_sigma > 0.0 && !blurIsIdentity(params.gaussian_sigma)) {
-    cv::GaussianBlur(image, b.smoothed, cv::Size(0, 0), params.gaussian_sigma);
-    smoothed = &b.smoothed;
-  }
-  cv::Sobel(*smoothed, b.dx, CV_32F, 1, 0, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
-  cv::Sobel(*smoothed, b.dy, CV_32F, 0, 1, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
-
+/// The CV_16S derivatives Canny is given, from derivatives dx, dy of element type T (float, or
+/// int16_t from an 8-bit image), and the ungained maximum magnitude in their units (*unit); false
+/// when the image is flat.
+template <class T>
+bool scaledDerivatives(const cv::Mat& dx, const cv::Mat& dy, const cv::Mat& gain, cv::Mat& dx16, cv::Mat& dy16,
+                       double* unit) {
   // One pass for both maxima: MATLAB's normalisation (thresholds are fractions of the maximum
   // ungained L2 gradient magnitude, over every channel) and the largest gained component (the
   // 16-bit scale). The gained component is the float product dx * gain, as the conversion uses.
-  const int channels = image.channels(), cols = image.cols;
+  const int channels = dx.channels(), cols = dx.cols;
   double max_sq = 0.0;
   float max_component = 0.f;
-  for (int v = 0; v < image.rows; ++v) {
-    const float* px = b.dx.ptr<float>(v);
-    const float* py = b.dy.ptr<float>(v);
+  for (int v = 0; v < dx.rows; ++v) {
+    const T* px = dx.ptr<T>(v);
+    const T* py = dy.ptr<T>(v);
     const float* g = gain.empty() ? nullptr : gain.ptr<float>(v);
     const int n = cols * channels;
     double row_sq = 0.0;
@@ -63,14 +52,14 @@ void normalizedCanny(const cv::Mat& image, const NormalizedCannyParams& params, 
     float row_component = 0.f;
     if (!g) {
       for (int i = 0; i < n; ++i) {
-        const float a = std::abs(px[i]), c = std::abs(py[i]);
+        const float a = std::abs(float(px[i])), c = std::abs(float(py[i]));
         row_component = a > row_component ? a : row_component;
         row_component = c > row_component ? c : row_component;
       }
     } else {
       for (int u = 0, i = 0; u < cols; ++u)
         for (int c = 0; c < channels; ++c, ++i) {
-          const float a = std::abs(px[i] * g[u]), d = std::abs(py[i] * g[u]);
+          const float a = std::abs(float(px[i]) * g[u]), d = std::abs(float(py[i]) * g[u]);
           row_component = a > row_component ? a : row_component;
           row_component = d > row_component ? d : row_component;
         }
@@ -78,34 +67,30 @@ void normalizedCanny(const cv::Mat& image, const NormalizedCannyParams& params, 
     max_component = std::max(max_component, row_component);
   }
   const double max_magnitude = std::sqrt(max_sq);
-  edges.create(image.size(), CV_8UC1);
-  if (max_magnitude <= 0.0) {
-    edges.setTo(0);
-    return;
-  }
+  if (max_magnitude <= 0.0) return false;
   const double scale = kFullScale / max_component;
   const float alpha = static_cast<float>(scale);  // convertTo's float path
   // CV_16S derivatives of one channel: with several, the one of the largest squared magnitude at
   // each pixel (the first on ties), which is what cv::Canny does with multi-channel derivatives
   // (L2); picking it here lets Canny run on one channel.
-  b.dx16.create(image.size(), CV_16SC1);
-  b.dy16.create(image.size(), CV_16SC1);
+  dx16.create(dx.size(), CV_16SC1);
+  dy16.create(dx.size(), CV_16SC1);
   if (channels == 1 && gain.empty()) {
     // OpenCV's own conversion: the same float product and rounding as below, vectorised.
-    b.dx.convertTo(b.dx16, CV_16S, alpha);
-    b.dy.convertTo(b.dy16, CV_16S, alpha);
+    dx.convertTo(dx16, CV_16S, alpha);
+    dy.convertTo(dy16, CV_16S, alpha);
   }
-  for (int v = 0; v < image.rows && !(channels == 1 && gain.empty()); ++v) {
-    const float* px = b.dx.ptr<float>(v);
-    const float* py = b.dy.ptr<float>(v);
+  for (int v = 0; v < dx.rows && !(channels == 1 && gain.empty()); ++v) {
+    const T* px = dx.ptr<T>(v);
+    const T* py = dy.ptr<T>(v);
     const float* g = gain.empty() ? nullptr : gain.ptr<float>(v);
-    int16_t* qx = b.dx16.ptr<int16_t>(v);
-    int16_t* qy = b.dy16.ptr<int16_t>(v);
+    int16_t* qx = dx16.ptr<int16_t>(v);
+    int16_t* qy = dy16.ptr<int16_t>(v);
     for (int u = 0; u < cols; ++u, px += channels, py += channels) {
       const float gu = g ? g[u] : 1.f;
       int best_sq = -1;
       for (int c = 0; c < channels; ++c) {
-        const float gx = g ? px[c] * gu : px[c], gy = g ? py[c] * gu : py[c];
+        const float gx = g ? float(px[c]) * gu : float(px[c]), gy = g ? float(py[c]) * gu : float(py[c]);
         const int16_t x = cv::saturate_cast<int16_t>(gx * alpha), y = cv::saturate_cast<int16_t>(gy * alpha);
         const int sq = int(x) * x + int(y) * y;
         if (sq > best_sq) {
@@ -116,7 +101,47 @@ void normalizedCanny(const cv::Mat& image, const NormalizedCannyParams& params, 
       }
     }
   }
-  const double unit = max_magnitude * scale;  // the ungained maximum magnitude in CV_16S units
+  *unit = max_magnitude * scale;  // the ungained maximum magnitude in CV_16S units
+  return true;
+}
+
+}  // namespace
+
+void normalizedCanny(const cv::Mat& image, const NormalizedCannyParams& params, cv::Mat& edges, const cv::Mat& gain,
+                     NormalizedCannyBuffers* buffers) {
+  CV_Assert((image.depth() == CV_32F || image.depth() == CV_8U) && (image.channels() == 1 || image.channels() == 3));
+  CV_Assert(gain.empty() || (gain.type() == CV_32FC1 && gain.size() == image.size()));
+  NormalizedCannyBuffers local;
+  NormalizedCannyBuffers& b = buffers ? *buffers : local;
+  // The thesis' sigma of 0.1 is (numerically) no smoothing at all: skip the copy it would cost.
+  const bool blur = params.gaussian_sigma > 0.0 && !blurIsIdentity(params.gaussian_sigma);
+  bool ok = false;
+  double unit = 0.0;
+  if (image.depth() == CV_8U && !blur) {
+    // 8-bit input: exact integer derivatives (the float ones of the image scaled to [0, 1], times
+    // 255, without their rounding); the thresholds are relative, so the scale does not matter.
+    cv::Sobel(image, b.dx, CV_16S, 1, 0, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
+    cv::Sobel(image, b.dy, CV_16S, 0, 1, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
+    ok = scaledDerivatives<int16_t>(b.dx, b.dy, gain, b.dx16, b.dy16, &unit);
+  } else {
+    const cv::Mat* smoothed = &image;
+    if (image.depth() == CV_8U) {
+      image.convertTo(b.smoothed, CV_32F, 1.0 / 255.0);
+      smoothed = &b.smoothed;
+    }
+    if (blur) {
+      cv::GaussianBlur(*smoothed, b.smoothed, cv::Size(0, 0), params.gaussian_sigma);
+      smoothed = &b.smoothed;
+    }
+    cv::Sobel(*smoothed, b.dx, CV_32F, 1, 0, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
+    cv::Sobel(*smoothed, b.dy, CV_32F, 0, 1, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
+    ok = scaledDerivatives<float>(b.dx, b.dy, gain, b.dx16, b.dy16, &unit);
+  }
+  edges.create(image.size(), CV_8UC1);
+  if (!ok) {
+    edges.setTo(0);
+    return;
+  }
   cv::Canny(b.dx16, b.dy16, edges, params.low_threshold * unit, params.high_threshold * unit, true);
 }
 

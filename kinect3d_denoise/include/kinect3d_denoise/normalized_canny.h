@@ -19,7 +19,7 @@ struct NormalizedCannyBuffers {
   cv::Mat smoothed, dx, dy, dx16, dy16;
 };
 
-/// Edges (CV_8UC1, 255 = edge) of a CV_32FC1 or CV_32FC3 image. With several channels the strongest
+/// Edges (CV_8UC1, 255 = edge) of a CV_32F or CV_8U image of 1 or 3 channels. With several channels the strongest
 /// channel's gradient is used at each pixel (OpenCV's colour Canny). `gain`, when not empty, is a
 /// CV_32FC1 map >= 1 multiplying the gradient before thresholding (the normalisation still uses the
 /// ungained maximum), i.e. dividing both thresholds by the gain at that pixel.
