@@ -42,6 +42,8 @@ std::vector<DenoiseParamRef> denoiseParamTable(DepthDenoiserParams& p) {
   DepthEdgeParams& e = p.edges;
   return {
       {"mask_dilation", "holes are filled within the object mask dilated by this square (px)", &p.mask_dilation},
+      {"fill_beyond_readings", "without a mask, also fill outside the bounding box of the valid readings",
+       &p.fill_beyond_readings},
       {"canny_sigma", "Gaussian sigma before Canny, colour and depth (4.2.1, 4.2.2)", &e.color.canny.gaussian_sigma},
       {"canny_low", "Canny low threshold, fraction of the maximum gradient", &e.color.canny.low_threshold},
       {"canny_high", "Canny high threshold, fraction of the maximum gradient", &e.color.canny.high_threshold},
@@ -94,6 +96,23 @@ void DepthDenoiser::compute(const cv::Mat& rgb, const cv::Mat& depth_m, const cv
   const bool needs_color = method == DenoiseMethod::kTrilateral || method == DenoiseMethod::kJointBilateral ||
                            method == DenoiseMethod::kGuided;
   if (needs_color && rgb.empty()) throw InputError("denoise: method '" + toString(method) + "' needs the colour image");
+
+  if (mask.empty() && method != DenoiseMethod::kNone && !params_.fill_beyond_readings) {
+    const cv::Rect readings = cv::boundingRect(depth_m > 0.f);  // NaN compares false
+    if (readings.area() > 0 && readings.size() != depth_m.size()) {
+      // Run on the box of the readings; outside it depth stays a hole and E is empty.
+      cv::Mat inner, inner_edges;
+      compute(rgb.empty() ? cv::Mat() : rgb(readings).clone(), depth_m(readings).clone(), cv::Mat(), inner,
+              edges ? &inner_edges : nullptr);
+      depth_out = cv::Mat(depth_m.size(), CV_32FC1, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+      inner.copyTo(depth_out(readings));
+      if (edges) {
+        *edges = cv::Mat::zeros(depth_m.size(), CV_8UC1);
+        if (!inner_edges.empty()) inner_edges.copyTo((*edges)(readings));
+      }
+      return;
+    }
+  }
 
   Buffers& b = buffers_.get();
   cv::Mat region;

@@ -184,10 +184,15 @@ void checkFill(const RealFrame& f) {
   DepthDenoiserParams params;
   cv::Mat out, edges;
   DepthDenoiser(params).compute(f.rgb, f.depth, cv::Mat(), out, &edges);
-  const cv::Mat holes = kinect3d_test::nanMask(f.depth);
+  const cv::Mat all_holes = kinect3d_test::nanMask(f.depth);
+  // Holes are filled between readings; the border band outside every reading stays a hole.
+  const cv::Rect readings = cv::boundingRect(f.depth > 0.f);
+  cv::Mat holes = cv::Mat::zeros(all_holes.size(), CV_8UC1);
+  all_holes(readings).copyTo(holes(readings));
   const cv::Mat filled = holes & (out == out);
   EXPECT_GT(cv::countNonZero(holes), 1000);
   EXPECT_GT(cv::countNonZero(filled), 0.95 * cv::countNonZero(holes));
+  EXPECT_EQ(cv::countNonZero((all_holes & ~holes) & (out == out)), 0) << "filled outside the readings' box";
   const int reach = params.fill.max_window / 2 + params.denoise.window / 2 + 2;
   cv::Mat near;
   cv::dilate(holes, near, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * reach + 1, 2 * reach + 1)));
@@ -247,6 +252,31 @@ void checkFill(const RealFrame& f) {
     }
   EXPECT_GT(checked, 0);
   EXPECT_EQ(crossing, 0) << "of " << checked << " filled pixels";
+}
+
+TEST(DepthDenoiser, BorderBandWithoutReadingsStaysAHoleUnlessAskedFor) {
+  // A plane with a 30-column band without readings on the left (as registration to the colour camera
+  // leaves it) and a hole inside: the inner hole is filled, the band is not, and the inside is what the
+  // method gives on the cropped image.
+  cv::Mat rgb(60, 80, CV_8UC3, cv::Scalar(120, 100, 80)), depth(60, 80, CV_32FC1);
+  for (int v = 0; v < depth.rows; ++v)
+    for (int u = 0; u < depth.cols; ++u) depth.at<float>(v, u) = 0.8f + 0.001f * u;
+  depth.colRange(0, 30).setTo(std::numeric_limits<float>::quiet_NaN());
+  depth(cv::Rect(50, 25, 6, 6)).setTo(std::numeric_limits<float>::quiet_NaN());
+  for (DenoiseMethod method : {DenoiseMethod::kTrilateral, DenoiseMethod::kMedian}) {
+    DepthDenoiserParams p;
+    p.method = method;
+    cv::Mat out, edges, cropped;
+    DepthDenoiser(p).compute(rgb, depth, cv::Mat(), out, &edges);
+    EXPECT_EQ(cv::countNonZero(out.colRange(0, 30) == out.colRange(0, 30)), 0) << toString(method);
+    EXPECT_NEAR(out.at<float>(28, 53), 0.8f + 0.001f * 53, 0.002) << toString(method);
+    EXPECT_EQ(edges.size(), depth.size());
+    DepthDenoiser(p).compute(rgb.colRange(30, 80).clone(), depth.colRange(30, 80).clone(), cv::Mat(), cropped);
+    EXPECT_EQ(cv::norm(out.colRange(30, 80), cropped, cv::NORM_INF), 0.0) << toString(method);
+    p.fill_beyond_readings = true;
+    DepthDenoiser(p).compute(rgb, depth, cv::Mat(), out);
+    EXPECT_GT(cv::countNonZero(out.colRange(0, 30) == out.colRange(0, 30)), 30 * 60 / 2) << toString(method);
+  }
 }
 
 TEST(DepthDenoiser, RealKinectFramesAreFilledWithinRangeAndWithoutCrossingEdges) {

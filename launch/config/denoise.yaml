@@ -3,6 +3,7 @@
 # dynamic_reconfigure parameters (cfg/Denoise.cfg). Defaults are the thesis' values.
 method: trilateral            # trilateral (ch. 4) | jbf | guided | bicubic | median | none (pass through)
 mask_dilation: 7              # with a segmentation mask, holes are filled within it dilated by this square (px)
+fill_beyond_readings: false   # without a mask: also fill the border band outside the valid readings' box (no depth beyond it)
 depth_encoding: 32FC1         # depth of the published views: 32FC1 metres or 16UC1 mm
 # clean depth edges (4.2.1 - 4.2.3)
 canny_sigma: 0.1              # Gaussian sigma before Canny on colour and on depth

@@ -41,6 +41,12 @@ struct DepthDenoiserParams {
   GuidedHoleFillerParams guided;
   BicubicHoleFillerParams bicubic;
   int mask_dilation = 7;  ///< With a mask: holes are filled within the mask dilated by this square (px).
+  /// Without a mask, holes outside the bounding box of the valid readings are left as holes: whole rows
+  /// and columns along the border without a single reading lie outside the depth camera's view (the
+  /// band registration to the colour camera leaves, ~30 px on a Kinect v1), with no depth beyond them
+  /// to fill from, so a fill there is an extrapolation, not a measurement repaired. The method runs on
+  /// that box only. True fills them like any hole.
+  bool fill_beyond_readings = false;
 };
 
 /// One tunable of DepthDenoiserParams by name: the single table the CLI options, the node's ROS
@@ -56,9 +62,7 @@ std::vector<DenoiseParamRef> denoiseParamTable(DepthDenoiserParams& params);
 /// Keep one DepthDenoiser for a stream of frames: the trilateral method's intermediate images and
 /// bookkeeping are kept from one compute() to the next (see scratch.h), which at 640x480 is a good
 /// part of its time. One object must not compute on two threads at once; copies are independent.
-/// Measured (kinect3d bench denoise, one core of the shared 2-core machine): a 640x480 Kinect frame
-/// with its registration border takes ~60 ms of CPU with the trilateral method, 4.4x the guided
-/// filter baseline in the same run (65 ms for the first frame, which allocates the buffers).
+/// Measured (kinect3d bench denoise, one core of the shared 2-core machine): see README (denoise).
 class DepthDenoiser {
  public:
   DepthDenoiser() = default;
