@@ -87,18 +87,17 @@ bool scaledDerivatives(const cv::Mat& dx, const cv::Mat& dy, const cv::Mat& gain
     int16_t* qx = dx16.ptr<int16_t>(v);
     int16_t* qy = dy16.ptr<int16_t>(v);
     for (int u = 0; u < cols; ++u, px += channels, py += channels) {
-      const float gu = g ? g[u] : 1.f;
-      int best_sq = -1;
-      for (int c = 0; c < channels; ++c) {
-        const float gx = g ? float(px[c]) * gu : float(px[c]), gy = g ? float(py[c]) * gu : float(py[c]);
-        const int16_t x = cv::saturate_cast<int16_t>(gx * alpha), y = cv::saturate_cast<int16_t>(gy * alpha);
-        const int sq = int(x) * x + int(y) * y;
-        if (sq > best_sq) {
-          best_sq = sq;
-          qx[u] = x;
-          qy[u] = y;
-        }
+      // The gain is one per pixel, so the channel of the largest gained magnitude is the channel of
+      // the largest raw one: pick it on the raw derivatives, convert only that one.
+      int best = 0;
+      double best_sq = double(px[0]) * px[0] + double(py[0]) * py[0];
+      for (int c = 1; c < channels; ++c) {
+        const double sq = double(px[c]) * px[c] + double(py[c]) * py[c];
+        if (sq > best_sq) best_sq = sq, best = c;
       }
+      const float gx = g ? float(px[best]) * g[u] : float(px[best]), gy = g ? float(py[best]) * g[u] : float(py[best]);
+      qx[u] = cv::saturate_cast<int16_t>(gx * alpha);
+      qy[u] = cv::saturate_cast<int16_t>(gy * alpha);
     }
   }
   *unit = max_magnitude * scale;  // the ungained maximum magnitude in CV_16S units
