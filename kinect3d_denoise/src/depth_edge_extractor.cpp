@@ -26,6 +26,7 @@ struct DepthEdgeExtractor::Buffers {
   DepthEdgeResult result;  ///< of compute(rgb, depth, edges)
   cv::Mat holes, hole_weight, non_hole, non_hole_integral, flagged, labels;
   std::vector<cv::Point> false_edges, flagged_points;
+  std::vector<cv::Point3f> samples;
   std::vector<uint8_t> region_flagged;
   NoisyDepthEdgeDetector noisy_depth;
   ColorEdgeDetector color;
@@ -123,6 +124,8 @@ void DepthEdgeExtractor::compute(const cv::Mat& rgb, const cv::Mat& depth_m, Dep
     const int stride = std::max(1, win.width / p.plane_window);
     double sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, syy = 0, sxz = 0, syz = 0;
     n = 0;
+    std::vector<cv::Point3f>& samples = b.samples;  // the non-hole pixels, for the second pass
+    samples.clear();
     for (int v = win.y; v < win.y + win.height; v += stride) {
       const float* z = depth_m.ptr<float>(v);
       const uint8_t* hole = holes.ptr<uint8_t>(v);
@@ -130,6 +133,7 @@ void DepthEdgeExtractor::compute(const cv::Mat& rgb, const cv::Mat& depth_m, Dep
       for (int u = win.x; u < win.x + win.width; u += stride) {
         if (hole[u]) continue;
         const double x = u - e.x, zz = z[u];
+        samples.emplace_back(static_cast<float>(u - e.x), static_cast<float>(v - e.y), z[u]);
         n += 1;
         sx += x;
         sy += y;
@@ -154,16 +158,10 @@ void DepthEdgeExtractor::compute(const cv::Mat& rgb, const cv::Mat& depth_m, Dep
     const double norm = std::sqrt(ca * ca + cb * cb + 1.0);  // Eq. 4.4
     if (n < 3) continue;
     double sum = 0, sum_sq = 0;
-    for (int v = win.y; v < win.y + win.height; v += stride) {
-      const float* z = depth_m.ptr<float>(v);
-      const uint8_t* hole = holes.ptr<uint8_t>(v);
-      const double dy = v - e.y;
-      for (int u = win.x; u < win.x + win.width; u += stride) {
-        if (hole[u]) continue;
-        const double residual = std::abs(z[u] * inv_step - ca * (u - e.x) - cb * dy - cc);
-        sum += residual;
-        sum_sq += residual * residual;
-      }
+    for (const cv::Point3f& q : samples) {  // offsets are small integers: exact in float
+      const double residual = std::abs(q.z * inv_step - ca * q.x - cb * double(q.y) - cc);
+      sum += residual;
+      sum_sq += residual * residual;
     }
     // Eq. 4.4's division by the plane's norm, once for the sums (var(g / k) = var(g) / k^2).
     const double variance = (sum_sq / n - (sum / n) * (sum / n)) / (norm * norm);
