@@ -102,7 +102,8 @@ class DenoiseNode {
     const auto t0 = std::chrono::steady_clock::now();
     try {
       in = kinect3d::ros_conversions::frameFromView(*msg);
-      kinect3d::DepthDenoiser(params).compute(in, out, want_edges ? &edges : nullptr);
+      denoiser_.setParams(params);  // one denoiser for the stream: its buffers are kept across views
+      denoiser_.compute(in, out, want_edges ? &edges : nullptr);
     } catch (const kinect3d::InputError& e) {
       ++errors_;
       ROS_ERROR_STREAM("denoise: view " << msg->view_id << " on " << sub_.getTopic() << " rejected: " << e.what());
@@ -144,6 +145,7 @@ class DenoiseNode {
 
   ros::NodeHandle nh_, pnh_;
   kinect3d::DepthDenoiserParams params_;
+  kinect3d::DepthDenoiser denoiser_;  ///< used by onView only (one callback thread)
   std::string depth_encoding_;
   ros::Subscriber sub_;
   ros::Publisher pub_, depth_pub_, edges_pub_;
