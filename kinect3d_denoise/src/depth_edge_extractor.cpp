@@ -117,11 +117,12 @@ void DepthEdgeExtractor::compute(const cv::Mat& rgb, const cv::Mat& depth_m, Dep
       if (n >= p.plane_min_valid_fraction * win.area()) break;
     }
     if (n < 3) continue;
-    // Eq. 4.3 by its normal equations, in coordinates centred on the edge pixel. Windows larger
-    // than the initial h are sampled on a grid of about h0 x h0 pixels: the fit and the variance
-    // of Eq. 4.5 are statistics of the window, which the sample estimates, and the cost per false
-    // edge stays that of the initial window (large holes grow h to 61 and more).
-    const int stride = std::max(1, win.width / p.plane_window);
+    // Eq. 4.3 by its normal equations, in coordinates centred on the edge pixel. The window is
+    // sampled on a grid of about plane_samples x plane_samples pixels: the fit and the variance of
+    // Eq. 4.5 are statistics of the window, which the sample estimates, and the cost per false edge
+    // stays the same however far h grows (large holes grow it to 61).
+    const int samples_per_side = std::max(3, p.plane_samples);
+    const int stride = std::max(1, (win.width + samples_per_side - 1) / samples_per_side);
     double sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, syy = 0, sxz = 0, syz = 0;
     n = 0;
     std::vector<cv::Point3f>& samples = b.samples;  // the non-hole pixels, for the second pass
