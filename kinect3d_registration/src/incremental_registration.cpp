@@ -7,6 +7,7 @@
 #include <utility>
 
 #include <pcl/common/transforms.h>
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 #include "kinect3d_capture/error.h"
@@ -334,7 +335,26 @@ void IncrementalRegistration::addView(const RGBDFrame& frame, RegisteredViewResu
     fail("ICP from the " + r.coarse_method + " guess did not converge in " + std::to_string(fine.iterations) +
          " iterations (the data leave the pose free)");
   }
-  if (fine.constraint_ratio < P.min_constraint_ratio) {
+  // A SIFT consensus that ICP kept, spread over an area (not along a line), fixes all six degrees of
+  // freedom by itself: three non-collinear pairs already do. Eq. D1 then only adds noise: on a box
+  // showing one face frontally, its fresh nearest neighbours change the structural mean by as much as
+  // the SIFT term's increase, and such views (correct to 0.2 deg) were refused.
+  bool texture_fixes_pose = false;
+  if (sift_coarse && fine.feature_inliers >= P.min_sift_inliers) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (size_t l = 0; l < pf.size() && l < fine.feature_inlier.size(); ++l)
+      if (fine.feature_inlier[l]) mean += pf[l].cast<double>(), ++n;
+    if (n >= P.min_sift_inliers) {
+      mean /= n;
+      Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+      for (size_t l = 0; l < pf.size() && l < fine.feature_inlier.size(); ++l)
+        if (fine.feature_inlier[l]) C += (pf[l].cast<double>() - mean) * (pf[l].cast<double>() - mean).transpose();
+      const Eigen::Vector3d spread = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C / n).eigenvalues();  // ascending
+      texture_fixes_pose = std::sqrt(std::max(0.0, spread(1))) >= P.min_feature_spread;
+    }
+  }
+  if (fine.constraint_ratio < P.min_constraint_ratio && !texture_fixes_pose) {
     fail(
         format("geometry and texture leave the pose undetermined (constraint %.3f < %.3f; symmetric or "
                "textureless object)",

@@ -163,9 +163,9 @@ namespace {
 
 /// Registers the first `count` views of a simulated 15-view (24 degree) Kinect v1 scan at 0.8 m with
 /// the simulator's ground-truth masks; returns each view's result and pose error.
-ScanOutcome simulatedScan(const std::string& object, size_t count) {
+ScanOutcome simulatedScan(const std::string& object, size_t count, int views = 15) {
   TurntableSimulatorParams sim;
-  sim.views = 15;
+  sim.views = views;
   sim.distance = 0.8;
   const TurntableSimulator simulator(makeBuiltinObject(object), sim);
   IncrementalRegistration registration;
@@ -255,5 +255,16 @@ TEST(IncrementalRegistration, MotionPredictedBoxIsRegisteredByItsGeometryOrRepor
     } else {
       EXPECT_NE(v.result.status.find("cannot register view 3"), std::string::npos) << v.result.status;
     }
+  }
+}
+
+TEST(IncrementalRegistration, SiftConsensusOnABoxShowingOneFaceIsNotRefusedAsUnconstrained) {
+  // 45 views (8 deg apart): around views 9-13 the printed box shows its wide face almost frontally.
+  // The surface leaves the in-plane motions to the SIFT pairs, which fix them; Eq. D1 alone measured
+  // ~0.009 there and such views were refused although correct to 0.2 deg.
+  const ScanOutcome out = simulatedScan("box", 14, 45);
+  for (size_t k = 1; k < out.views.size(); ++k) {
+    EXPECT_TRUE(out.views[k].result.success) << "view " << k << ": " << out.views[k].result.status;
+    EXPECT_LT(out.rotation_error_deg[k], 1.0) << "view " << k;
   }
 }

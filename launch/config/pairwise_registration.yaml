@@ -11,6 +11,10 @@ fpfh_fallback: true            # FPFH + sample consensus when SIFT finds too few
 voxel_size: 0.002              # view cloud voxel (m), about the Kinect v1 depth step at 0.8 m
 model_voxel_size: 0.002        # combined model voxel (m)
 sift_ratio: 0.8                # Lowe's ratio test
+sift_contrast_threshold: 0.02  # OpenCV SIFT contrast threshold (Lowe's 0.04 leaves too few keypoints on a small object)
+sift_min_object_size_px: 120.0 # SIFT runs on an enlarged image when the object's mask box is smaller (px); 0 = never
+guided_matching: true          # too few SIFT inliers: 2nd round with matches guided by the turntable's motion prediction
+warped_matching: true          # ... and with the recent views warped to the predicted pose (foreshortened faces)
 ransac_inlier_sigmas: 3.0      # RANSAC inlier threshold in sigmas of the pair's depth noise
 min_sift_inliers: 12           # fewer RANSAC inliers -> FPFH fallback (or failure)
 max_iterations: 30             # ICP iterations

@@ -26,6 +26,14 @@ struct RegistrationOptions {
         ("model_voxel_size", po::value(&p.model_voxel_size)->default_value(p.model_voxel_size),
          "combined model voxel (m)")                                                              //
         ("sift_ratio", po::value(&p.sift.ratio)->default_value(p.sift.ratio), "SIFT ratio test")  //
+        ("sift_contrast_threshold", po::value(&p.sift.contrast_threshold)->default_value(p.sift.contrast_threshold),
+         "SIFT contrast threshold")  //
+        ("sift_min_object_size_px", po::value(&p.sift.min_object_size_px)->default_value(p.sift.min_object_size_px),
+         "enlarge SIFT detection for objects smaller than this (px, 0 = never)")  //
+        ("guided_matching", po::value(&p.guided_matching)->default_value(p.guided_matching),
+         "second SIFT round: matches guided by the motion prediction")  //
+        ("warped_matching", po::value(&p.warped_matching)->default_value(p.warped_matching),
+         "second SIFT round: recent views warped to the predicted pose")  //
         ("ransac_inlier_sigmas", po::value(&p.ransac.inlier_sigmas)->default_value(p.ransac.inlier_sigmas),
          "RANSAC inlier threshold in sensor sigmas")  //
         ("min_sift_inliers", po::value(&p.min_sift_inliers)->default_value(p.min_sift_inliers),

@@ -45,6 +45,10 @@ class PairwiseRegistrationNode {
     pnh_.param("voxel_size", p.cloud.voxel_size, p.cloud.voxel_size);
     pnh_.param("model_voxel_size", p.model_voxel_size, p.model_voxel_size);
     pnh_.param("sift_ratio", p.sift.ratio, p.sift.ratio);
+    pnh_.param("sift_contrast_threshold", p.sift.contrast_threshold, p.sift.contrast_threshold);
+    pnh_.param("sift_min_object_size_px", p.sift.min_object_size_px, p.sift.min_object_size_px);
+    pnh_.param("guided_matching", p.guided_matching, p.guided_matching);
+    pnh_.param("warped_matching", p.warped_matching, p.warped_matching);
     pnh_.param("ransac_inlier_sigmas", p.ransac.inlier_sigmas, p.ransac.inlier_sigmas);
     pnh_.param("min_sift_inliers", p.min_sift_inliers, p.min_sift_inliers);
     pnh_.param("max_iterations", p.icp.max_iterations, p.icp.max_iterations);
@@ -72,11 +76,13 @@ class PairwiseRegistrationNode {
                     << ", /tf_static; target " << target << ", coarse " << coarse << ", fine " << fine << ", metric "
                     << metric << ", sensor " << sensor << ", fpfh_fallback " << p.fpfh_fallback << ", voxel_size "
                     << p.cloud.voxel_size << ", model_voxel_size " << p.model_voxel_size << ", sift_ratio "
-                    << p.sift.ratio << ", min_sift_inliers " << p.min_sift_inliers << ", max_iterations "
-                    << p.icp.max_iterations << ", feature weight " << p.icp.initial_feature_weight << " -> "
-                    << p.icp.min_feature_weight << " over " << p.icp.weight_decay_iterations << " it, min_fitness "
-                    << p.min_fitness << ", max_rmse " << p.max_rmse << ", min_constraint_ratio "
-                    << p.min_constraint_ratio);
+                    << p.sift.ratio << ", sift_contrast_threshold " << p.sift.contrast_threshold
+                    << ", sift_min_object_size_px " << p.sift.min_object_size_px << ", guided_matching "
+                    << p.guided_matching << ", warped_matching " << p.warped_matching << ", min_sift_inliers "
+                    << p.min_sift_inliers << ", max_iterations " << p.icp.max_iterations << ", feature weight "
+                    << p.icp.initial_feature_weight << " -> " << p.icp.min_feature_weight << " over "
+                    << p.icp.weight_decay_iterations << " it, min_fitness " << p.min_fitness << ", max_rmse "
+                    << p.max_rmse << ", min_constraint_ratio " << p.min_constraint_ratio);
     updater_.setHardwareID("pairwise_registration");
     updater_.add("pairwise registration", this, &PairwiseRegistrationNode::diagnose);
     timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.update(); });

@@ -84,6 +84,10 @@ struct IncrementalRegistrationParameters {
   double max_rmse = 0.004;
   double min_constraint_ratio = 0.01;
   double min_feature_inlier_fraction = 0.3;
+  /// After a SIFT coarse step, at least min_sift_inliers SIFT pairs kept by ICP whose points spread at
+  /// least this much (metres, RMS along their second principal axis: not along a line) fix the pose by
+  /// themselves, and the constraint test is waived.
+  double min_feature_spread = 0.01;
   /// A turntable scan of 15 or more views turns by at most 24 degrees between views; until the motion
   /// prior below exists, a result turning the view by more than this against its reference is a
   /// symmetric mismatch (a box matched 120 or
