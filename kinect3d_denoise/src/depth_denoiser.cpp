@@ -132,16 +132,26 @@ void DepthDenoiser::compute(const cv::Mat& rgb, const cv::Mat& depth_m, const cv
   cv::Mat result;  // a new image: the caller keeps it while this denoiser moves on to the next frame
   switch (method) {
     case DenoiseMethod::kTrilateral: {
-      cv::Mat source = depth_m;
+      // Eq. 4.8 fills from D_in (and, by Algorithm 4.1, the pixels filled before): the measured
+      // depth, not a denoised copy. Denoising first fed one-sided means into the fill: next to a
+      // hole the 3x3 window of a valid pixel holds only the pixels away from the hole, so on a slope
+      // its mean is shifted away from the hole's depth, and the fill carried that shift inward
+      // (bench denoise, seed 1: boundary MAE gain 16.9 -> 18.5 %, MAE 16.8 -> 18.9 % from the
+      // raw input). The valid pixels are denoised all the same (4.4), from the input, as before.
+      b.filler.setParams(params_.fill);
+      b.filler.compute(rgb, depth_m, clean_edges, result, region);
       HomogeneousRegionDenoiserParams denoise = params_.denoise;
       denoise.kernel = params_.fill.kernel;  // one sigma_d / epsilon for Eq. 4.8 wherever it is used
       if (params_.denoise_valid && denoise.window > 1) {
         b.denoiser.setParams(denoise);
         b.denoiser.compute(rgb, depth_m, clean_edges, b.denoised);
-        source = b.denoised;
+        for (int v = 0; v < result.rows; ++v) {
+          const float* d = b.denoised.ptr<float>(v);  // NaN exactly at the input's holes
+          float* out = result.ptr<float>(v);
+          for (int u = 0; u < result.cols; ++u)
+            if (!std::isnan(d[u])) out[u] = d[u];
+        }
       }
-      b.filler.setParams(params_.fill);
-      b.filler.compute(rgb, source, clean_edges, result, region);
       break;
     }
     case DenoiseMethod::kJointBilateral:

@@ -58,11 +58,32 @@ void KinectDegradation::compute(const cv::Mat& truth, cv::Mat& degraded) const {
       }
     }
   }
-  // Drop-outs right at the discontinuities.
-  if (p.edge_band_px > 0 && p.edge_band_dropout > 0) {
-    cv::Mat band;
-    cv::dilate(discontinuity, band,
-               cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * p.edge_band_px + 1, 2 * p.edge_band_px + 1)));
+  // Drop-outs at the discontinuities, on the far side only (the structural holes are the far
+  // side's, 4.3.1 and issue 4; the near surface is measured up to its rim): from the far pixel of
+  // every jump between 4-neighbours, edge_band_px + 1 pixels going away from the near one, up to
+  // anything nearer than that far pixel's surface.
+  if (p.edge_band_px >= 0 && p.edge_band_dropout > 0) {
+    cv::Mat band = cv::Mat::zeros(truth.size(), CV_8UC1);
+    const int steps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+    for (int v = 0; v < rows; ++v) {
+      for (int u = 0; u < cols; ++u) {
+        if (!valid(u, v)) continue;
+        const float z_near = truth.ptr<float>(v)[u];
+        for (const auto& s : steps) {
+          const int fu = u + s[0], fv = v + s[1];
+          if (fu < 0 || fv < 0 || fu >= cols || fv >= rows || !valid(fu, fv)) continue;
+          const float z_far = truth.ptr<float>(fv)[fu];
+          if (std::abs(z_far - z_near) <= p.discontinuity_threshold || !nearer(z_near, z_far)) continue;
+          const float limit = z_far + (p.larger_is_nearer ? 1 : -1) * static_cast<float>(p.discontinuity_threshold);
+          for (int k = 0; k <= p.edge_band_px; ++k) {
+            const int x = fu + s[0] * k, y = fv + s[1] * k;
+            if (x < 0 || y < 0 || x >= cols || y >= rows || !valid(x, y) || nearer(truth.ptr<float>(y)[x], limit))
+              break;
+            band.ptr<uint8_t>(y)[x] = 255;
+          }
+        }
+      }
+    }
     for (int v = 0; v < rows; ++v)
       for (int u = 0; u < cols; ++u)
         if (band.ptr<uint8_t>(v)[u] && uniform(rng) < p.edge_band_dropout) drop.ptr<uint8_t>(v)[u] = 255;

@@ -119,6 +119,40 @@ TEST(DepthDenoiser, FaintColourEdgeKeepsTheForegroundOutOfItsShadow) {
     EXPECT_NEAR(out.at<float>(v, square.x), 1.0f, 1e-4f) << v;
 }
 
+TEST(DepthDenoiser, HolesAreFilledFromTheMeasuredDepthAndValidPixelsAreDenoised) {
+  // Eq. 4.8 sums D_in: the hole is filled from the measured depth, not from its denoised copy. On a
+  // slanted plane the denoised pixels next to the hole are one-sided means (shifted by a fraction
+  // of the slope away from the hole), so a fill from them differs from the fill from the input.
+  const int size = 48;
+  cv::RNG rng(7);
+  cv::Mat depth(size, size, CV_32FC1);
+  cv::Mat rgb(size, size, CV_8UC3, cv::Scalar(90, 120, 150));
+  for (int v = 0; v < size; ++v)
+    for (int u = 0; u < size; ++u) depth.at<float>(v, u) = 1.0f + 0.01f * u + 0.004f * v + rng.uniform(-2e-3f, 2e-3f);
+  const cv::Rect hole(18, 16, 9, 12);
+  depth(hole).setTo(kNaN);
+  const DepthDenoiserParams params;
+  cv::Mat out, edges;
+  DepthDenoiser(params).compute(rgb, depth, cv::Mat(), out, &edges);
+  cv::Mat filled, denoised;
+  TrilateralHoleFiller(params.fill).compute(rgb, depth, edges, filled);
+  HomogeneousRegionDenoiserParams denoise = params.denoise;
+  denoise.kernel = params.fill.kernel;
+  HomogeneousRegionDenoiser(denoise).compute(rgb, depth, edges, denoised);
+  ASSERT_EQ(kinect3d_test::nanCount(out), 0);
+  double denoised_moved = 0;
+  for (int v = 0; v < size; ++v)
+    for (int u = 0; u < size; ++u) {
+      if (hole.contains(cv::Point(u, v))) {
+        EXPECT_FLOAT_EQ(out.at<float>(v, u), filled.at<float>(v, u)) << u << " " << v;
+      } else {
+        EXPECT_FLOAT_EQ(out.at<float>(v, u), denoised.at<float>(v, u)) << u << " " << v;
+        denoised_moved = std::max(denoised_moved, double(std::abs(denoised.at<float>(v, u) - depth.at<float>(v, u))));
+      }
+    }
+  EXPECT_GT(denoised_moved, 1e-3);  // the valid pixels were denoised (and would have moved the fill)
+}
+
 TEST(DepthDenoiser, WithAMaskFillsInsideItsDilationAndReturnsDepthMasked) {
   cv::Mat depth(60, 60, CV_32FC1, cv::Scalar(1.f));
   cv::Mat rgb(60, 60, CV_8UC3, cv::Scalar(100, 100, 100));

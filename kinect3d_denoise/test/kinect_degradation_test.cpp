@@ -36,6 +36,27 @@ TEST(KinectDegradation, ShadowsFallOnTheFarSideAwayFromTheProjector) {
   EXPECT_EQ(holesIn(out, cv::Rect(30, 20, 20, 60)), 0);
 }
 
+TEST(KinectDegradation, DropOutsAtDiscontinuitiesAreOnTheFarSideOnly) {
+  // Every band pixel dropped, no shadows, no random holes: the band is the 2 px of background
+  // around the block on all four sides, and the block (the near side) keeps every pixel.
+  KinectDegradationParams p;
+  p.random_hole_fraction = 0;
+  p.blobs_per_megapixel = 0;
+  p.noise_sigma = 0;
+  p.shadow_px_per_unit = 0;
+  p.min_shadow_px = p.max_shadow_px = p.shadow_jitter_px = 0;
+  p.edge_band_px = 1;
+  p.edge_band_dropout = 1.0;
+  cv::Mat out;
+  KinectDegradation(p).compute(scene(), out);
+  EXPECT_EQ(holesIn(out, cv::Rect(50, 20, 40, 60)), 0);   // the near side, up to its rim
+  EXPECT_EQ(holesIn(out, cv::Rect(48, 20, 2, 60)), 120);  // far side: left, right, above, below
+  EXPECT_EQ(holesIn(out, cv::Rect(90, 20, 2, 60)), 120);
+  EXPECT_EQ(holesIn(out, cv::Rect(50, 18, 40, 2)), 80);
+  EXPECT_EQ(holesIn(out, cv::Rect(50, 80, 40, 2)), 80);
+  EXPECT_EQ(kinect3d_test::nanCount(out), 400);  // and nothing else
+}
+
 TEST(KinectDegradation, RandomHolesAreInFlatAreasAndTheSeedRepeats) {
   KinectDegradationParams p;
   p.edge_band_dropout = 0;

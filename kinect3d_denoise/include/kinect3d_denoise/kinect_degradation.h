@@ -4,7 +4,8 @@
 //  - structural holes along depth discontinuities: a shadow band on the far (background) side of
 //    every discontinuity, on the side away from the projector, as wide as the disparity jump times
 //    shadow_px_per_unit (a Kinect shadow is as wide as the disparity difference), with ragged rows;
-//  - a thin band of random drop-outs right at every discontinuity;
+//  - a thin band of random drop-outs at every discontinuity, on its far side (the near surface
+//    stays measured up to its rim: structural holes are the far side's, 4.3.1 and issue 4);
 //  - random isolated holes and irregular hole blobs in flat areas (dark / shiny surface drop-outs);
 //  - mild Gaussian noise on the remaining pixels, quantised like the input.
 // Depths are in the image's own units (8-bit grey levels for Middlebury). Deterministic per seed.
@@ -23,7 +24,7 @@ struct KinectDegradationParams {
   int min_shadow_px = 2;                 ///< Shadow width bounds (pixels).
   int max_shadow_px = 14;
   int shadow_jitter_px = 2;            ///< Ragged shadow border: each row's width varies by up to this.
-  int edge_band_px = 1;                ///< Half width of the drop-out band at every discontinuity ...
+  int edge_band_px = 1;                ///< Drop-out band on the far side of every discontinuity: this + 1 px wide ...
   double edge_band_dropout = 0.3;      ///< ... and the probability a pixel in it is dropped.
   double flat_margin_px = 6.0;         ///< Random holes keep this far from discontinuities ("flat areas").
   double random_hole_fraction = 0.01;  ///< Isolated random holes, fraction of the flat pixels.
