@@ -136,8 +136,8 @@ void DepthDenoiser::compute(const cv::Mat& rgb, const cv::Mat& depth_m, const cv
       // depth, not a denoised copy. Denoising first fed one-sided means into the fill: next to a
       // hole the 3x3 window of a valid pixel holds only the pixels away from the hole, so on a slope
       // its mean is shifted away from the hole's depth, and the fill carried that shift inward
-      // (bench denoise, seed 1: boundary MAE gain 16.9 -> 18.5 %, MAE 16.8 -> 18.9 % from the
-      // raw input). The valid pixels are denoised all the same (4.4), from the input, as before.
+      // (bench denoise, seed 1, with the earlier generator: boundary MAE gain 16.9 -> 18.5 %,
+      // MAE 16.8 -> 18.9 %). The valid pixels are denoised all the same (4.4), from the input, as before.
       b.filler.setParams(params_.fill);
       b.filler.compute(rgb, depth_m, clean_edges, result, region);
       HomogeneousRegionDenoiserParams denoise = params_.denoise;
