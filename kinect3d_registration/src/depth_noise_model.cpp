@@ -1,5 +1,6 @@
 #include "kinect3d_registration/depth_noise_model.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "kinect3d_capture/error.h"
@@ -25,15 +26,18 @@ DepthNoiseModel DepthNoiseModel::fromName(const std::string& sensor) {
 
 double DepthNoiseModel::axialSigma(double z) const { return std::max(1e-5, c0 + c1 * z + c2 * z * z); }
 
-double DepthNoiseModel::pointSigma(double z, double focal_px) const {
+double DepthNoiseModel::pointSigma(double z, double focal_px, double incidence) const {
   const double axial = axialSigma(z);
   const double step = quantisation * z * z;
   const double lateral = focal_px > 0 ? z * pixel_sigma / focal_px : 0.0;
-  return std::sqrt(axial * axial + step * step / 12.0 + 2.0 * lateral * lateral);
+  const double c = std::clamp(incidence, min_incidence, 1.0);
+  return std::sqrt(axial * axial + step * step / 12.0 + lateral * lateral * (1.0 + 1.0 / (c * c)));
 }
 
-double DepthNoiseModel::pairSigma(double z_source, double z_target, double focal_px) const {
-  const double a = pointSigma(z_source, focal_px), b = pointSigma(z_target, focal_px);
+double DepthNoiseModel::pairSigma(double z_source, double z_target, double focal_px, double incidence_source,
+                                  double incidence_target) const {
+  const double a = pointSigma(z_source, focal_px, incidence_source),
+               b = pointSigma(z_target, focal_px, incidence_target);
   return std::sqrt(a * a + b * b);
 }
 

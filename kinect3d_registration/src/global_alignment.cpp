@@ -87,6 +87,7 @@ void GlobalAlignment::compute(const std::vector<AlignmentView>& views, GlobalAli
 
   // The SIFT pairs of the loop edge (end -> start, each in its own optical frame), when both views have colour.
   std::vector<Eigen::Vector3f> feature_source, feature_target;
+  std::vector<double> feature_sigma;
   const auto& fs = views[s].frame;
   const auto& fe = views[e].frame;
   if (fs && fe && fs->hasColor() && fe->hasColor()) {
@@ -107,6 +108,7 @@ void GlobalAlignment::compute(const std::vector<AlignmentView>& views, GlobalAli
       for (int k : ransac.inliers) {
         feature_source.push_back(matches.source[k]);
         feature_target.push_back(matches.target[k]);
+        feature_sigma.push_back(matches.sigma[k]);
       }
       result.sift_inliers = static_cast<int>(ransac.inliers.size());
     }
@@ -117,7 +119,7 @@ void GlobalAlignment::compute(const std::vector<AlignmentView>& views, GlobalAli
   SiftIcp icp(icp_parameters);
   icp.setInputSource(views[e].cloud);
   icp.setInputTarget(views[s].cloud);
-  if (!feature_source.empty()) icp.setFeaturePairs(feature_source, feature_target);
+  if (!feature_source.empty()) icp.setFeaturePairs(feature_source, feature_target, feature_sigma);
 
   Eigen::Vector4d end_centroid;
   pcl::compute3DCentroid(*in_object[e], end_centroid);
@@ -144,9 +146,8 @@ void GlobalAlignment::compute(const std::vector<AlignmentView>& views, GlobalAli
         displacement > parameters_.max_correction_translation) {
       std::ostringstream why;
       why << "loop closure " << result.start_view << " <-> " << result.end_view << " asks for a correction of "
-          << rotationDeg(candidate) << " deg, " << displacement * 1000 << " mm (max "
-          << parameters_.max_correction_deg << " deg, " << parameters_.max_correction_translation * 1000
-          << " mm): not drift, a wrong loop match";
+          << rotationDeg(candidate) << " deg, " << displacement * 1000 << " mm (max " << parameters_.max_correction_deg
+          << " deg, " << parameters_.max_correction_translation * 1000 << " mm): not drift, a wrong loop match";
       if (round == 1) return finish(why.str() + "; poses left as registered");
       break;
     }
@@ -170,8 +171,8 @@ void GlobalAlignment::compute(const std::vector<AlignmentView>& views, GlobalAli
   std::ostringstream status;
   status << "ok: loop " << result.start_view << " <-> " << result.end_view << " (overlap " << result.loop.overlap
          << ", " << result.sift_inliers << " SIFT pairs), correction " << rotationDeg(total) << " deg, "
-         << (total * end_centroid - end_centroid).head<3>().norm() * 1000 << " mm at the object in " << result.iterations << " rounds"
-         << (result.converged ? "" : " (not converged)");
+         << (total * end_centroid - end_centroid).head<3>().norm() * 1000 << " mm at the object in "
+         << result.iterations << " rounds" << (result.converged ? "" : " (not converged)");
   finish(status.str());
 }
 

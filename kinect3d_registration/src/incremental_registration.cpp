@@ -283,6 +283,7 @@ void IncrementalRegistration::addView(const RGBDFrame& frame, RegisteredViewResu
 
   // The pairs cf: matches consistent with the coarse pose (for SIFT coarse, its RANSAC inliers).
   std::vector<Eigen::Vector3f> pf, qf;
+  std::vector<double> sf;  // their sigmas: omega_l of Eq. F1
   // A predicted pose is off by more than the sensor noise: there the SIFT gate of the fine step sorts them.
   const bool predicted = r.coarse_method == "motion";
   for (size_t i = 0; i < matches.size(); ++i) {
@@ -291,6 +292,7 @@ void IncrementalRegistration::addView(const RGBDFrame& frame, RegisteredViewResu
     if ((apply(initial, matches.source[i]) - matches.target[i]).norm() < tau) {
       pf.push_back(matches.source[i]);
       qf.push_back(matches.target[i]);
+      sf.push_back(matches.sigma[i]);
     }
   }
   // After a geometric or predicted coarse step, a handful of pairs near the pose are no consensus (a
@@ -300,6 +302,7 @@ void IncrementalRegistration::addView(const RGBDFrame& frame, RegisteredViewResu
   if (!sift_coarse && static_cast<int>(pf.size()) < P.min_sift_inliers) {
     pf.clear();
     qf.clear();
+    sf.clear();
   }
 
   SiftIcpParameters icp_parameters = P.icp;
@@ -310,7 +313,7 @@ void IncrementalRegistration::addView(const RGBDFrame& frame, RegisteredViewResu
   SiftIcp icp(icp_parameters);
   icp.setInputSource(view.cloud);
   icp.setInputTarget(target);
-  icp.setFeaturePairs(pf, qf);
+  icp.setFeaturePairs(pf, qf, sf);
   SiftIcpResult fine;
   icp.compute(initial, fine);
 

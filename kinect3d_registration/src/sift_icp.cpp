@@ -16,6 +16,7 @@ namespace {
 struct Correspondences {
   std::vector<Eigen::Vector3d> x, q, n;  ///< structural: T p_i, q_i*, n_i* (target normal)
   std::vector<Eigen::Vector3d> fx, fq;   ///< SIFT: T pf_l, qf_l
+  std::vector<double> fw;                ///< SIFT: omega_l / W_k (Eq. F1), summing to 1
   std::vector<char> feature_kept;
   RejectionGates gates;
 };
@@ -26,27 +27,31 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
   return m;
 }
 
-/// Weighted Kabsch: the rigid motion minimising sum w_j ||R x_j + t - y_j||^2 (both terms of Eq. F1).
+/// Weighted Kabsch: the rigid motion minimising sum w_j ||R x_j + t - y_j||^2 (both terms of Eq. F1;
+/// `alpha` per structural pair, `beta` times fw_l per SIFT pair).
 Eigen::Matrix4d weightedKabsch(const Correspondences& c, double alpha, double beta) {
   double wsum = 0.0;
   Eigen::Vector3d mx = Eigen::Vector3d::Zero(), my = Eigen::Vector3d::Zero();
-  auto accumulate = [&](const std::vector<Eigen::Vector3d>& xs, const std::vector<Eigen::Vector3d>& ys, double w) {
+  auto accumulate = [&](const std::vector<Eigen::Vector3d>& xs, const std::vector<Eigen::Vector3d>& ys,
+                        const std::vector<double>* per, double w) {
     for (size_t j = 0; j < xs.size(); ++j) {
-      mx += w * xs[j];
-      my += w * ys[j];
-      wsum += w;
+      const double wj = per ? w * (*per)[j] : w;
+      mx += wj * xs[j];
+      my += wj * ys[j];
+      wsum += wj;
     }
   };
-  accumulate(c.x, c.q, alpha);
-  accumulate(c.fx, c.fq, beta);
+  accumulate(c.x, c.q, nullptr, alpha);
+  accumulate(c.fx, c.fq, &c.fw, beta);
   mx /= wsum;
   my /= wsum;
   Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-  auto covariance = [&](const std::vector<Eigen::Vector3d>& xs, const std::vector<Eigen::Vector3d>& ys, double w) {
-    for (size_t j = 0; j < xs.size(); ++j) H += w * (xs[j] - mx) * (ys[j] - my).transpose();
+  auto covariance = [&](const std::vector<Eigen::Vector3d>& xs, const std::vector<Eigen::Vector3d>& ys,
+                        const std::vector<double>* per, double w) {
+    for (size_t j = 0; j < xs.size(); ++j) H += (per ? w * (*per)[j] : w) * (xs[j] - mx) * (ys[j] - my).transpose();
   };
-  covariance(c.x, c.q, alpha);
-  covariance(c.fx, c.fq, beta);
+  covariance(c.x, c.q, nullptr, alpha);
+  covariance(c.fx, c.fq, &c.fw, beta);
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
   if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0) D(2, 2) = -1.0;
@@ -63,7 +68,7 @@ void normalEquations(const Correspondences& c, double alpha, double beta, const 
                      Eigen::Matrix<double, 6, 6>& H, Eigen::Matrix<double, 6, 1>& g) {
   H.setZero();
   g.setZero();
-  for (size_t i = 0; i < c.x.size(); ++i) {
+  for (size_t i = 0; alpha != 0.0 && i < c.x.size(); ++i) {
     Eigen::Matrix<double, 6, 1> J;
     J.head<3>() = (c.x[i] - centre).cross(c.n[i]) / rho;
     J.tail<3>() = c.n[i];
@@ -71,12 +76,12 @@ void normalEquations(const Correspondences& c, double alpha, double beta, const 
     H.noalias() += alpha * J * J.transpose();
     g.noalias() += alpha * J * r;
   }
-  for (size_t l = 0; l < c.fx.size(); ++l) {
+  for (size_t l = 0; beta != 0.0 && l < c.fx.size(); ++l) {
     Eigen::Matrix<double, 3, 6> J;
     J.leftCols<3>() = -skew(c.fx[l] - centre) / rho;
     J.rightCols<3>().setIdentity();
-    H.noalias() += beta * J.transpose() * J;
-    g.noalias() += beta * J.transpose() * (c.fx[l] - c.fq[l]);
+    H.noalias() += beta * c.fw[l] * J.transpose() * J;
+    g.noalias() += beta * c.fw[l] * J.transpose() * (c.fx[l] - c.fq[l]);
   }
 }
 
@@ -84,6 +89,13 @@ Eigen::Vector3d centroid(const std::vector<Eigen::Vector3d>& xs) {
   Eigen::Vector3d m = Eigen::Vector3d::Zero();
   for (const auto& x : xs) m += x;
   return xs.empty() ? m : Eigen::Vector3d(m / static_cast<double>(xs.size()));
+}
+
+/// RMS distance of the points from `centre` (at least 1 mm, so a degenerate set still scales).
+double rmsRadius(const std::vector<Eigen::Vector3d>& xs, const Eigen::Vector3d& centre) {
+  double r2 = 0.0;
+  for (const auto& x : xs) r2 += (x - centre).squaredNorm();
+  return std::max(1e-3, xs.empty() ? 0.0 : std::sqrt(r2 / static_cast<double>(xs.size())));
 }
 
 }  // namespace
@@ -102,10 +114,18 @@ void SiftIcp::setInputTarget(const ViewCloud::ConstPtr& target) {
 }
 
 void SiftIcp::setFeaturePairs(const std::vector<Eigen::Vector3f>& source_points,
-                              const std::vector<Eigen::Vector3f>& target_points) {
+                              const std::vector<Eigen::Vector3f>& target_points, const std::vector<double>& sigma) {
   if (source_points.size() != target_points.size()) throw std::invalid_argument("SiftIcp: feature pair sizes differ");
+  if (!sigma.empty() && sigma.size() != source_points.size())
+    throw std::invalid_argument("SiftIcp: " + std::to_string(sigma.size()) + " feature sigmas for " +
+                                std::to_string(source_points.size()) + " pairs");
   feature_source_ = source_points;
   feature_target_ = target_points;
+  feature_weight_.assign(source_points.size(), 1.0);
+  for (size_t l = 0; l < sigma.size(); ++l) {
+    if (!(sigma[l] > 0.0)) throw std::invalid_argument("SiftIcp: feature pair sigma must be positive");
+    feature_weight_[l] = 1.0 / (sigma[l] * sigma[l]);
+  }
 }
 
 void SiftIcp::compute(const Eigen::Matrix4d& initial, SiftIcpResult& result) const {
@@ -166,11 +186,15 @@ void SiftIcp::compute(const Eigen::Matrix4d& initial, SiftIcpResult& result) con
       c.n.push_back(n[i]);
     }
     c.feature_kept = keep_f;
+    double wsum = 0.0;
     for (size_t l = 0; l < fx.size(); ++l) {
       if (!keep_f[l]) continue;
       c.fx.push_back(fx[l]);
       c.fq.push_back(feature_target_[l].cast<double>());
+      c.fw.push_back(feature_weight_[l]);
+      wsum += feature_weight_[l];
     }
+    for (double& w : c.fw) w /= wsum;  // omega_l / W_k
   };
 
   Eigen::Matrix4d T = initial;
@@ -181,8 +205,8 @@ void SiftIcp::compute(const Eigen::Matrix4d& initial, SiftIcpResult& result) con
     if (c.x.size() < 6) break;                     // nothing left to align: not converged
     w = c.fx.empty() ? 0.0 : featureWeight(p, k);  // Eq. F2
     result.weights.push_back(w);
-    const double alpha = (1.0 - w) / c.x.size();                                    // Eq. F1, structural share
-    const double beta = c.fx.empty() ? 0.0 : w / static_cast<double>(c.fx.size());  // Eq. F1, SIFT share
+    const double alpha = (1.0 - w) / c.x.size();  // Eq. F1, structural share
+    const double beta = c.fx.empty() ? 0.0 : w;   // Eq. F1, SIFT share (fw_l = omega_l / W_k sum to 1)
     Eigen::Matrix4d update;
     if (p.metric == IcpMetric::kPointToPoint) {
       update = weightedKabsch(c, alpha, beta);
@@ -222,13 +246,11 @@ void SiftIcp::compute(const Eigen::Matrix4d& initial, SiftIcpResult& result) con
   result.feature_inlier = c.feature_kept;
   if (c.x.size() >= 6) {
     const Eigen::Vector3d centre = centroid(c.x);
-    double rho2 = 0.0;
-    for (const auto& x : c.x) rho2 += (x - centre).squaredNorm();
-    const double rho = std::sqrt(rho2 / c.x.size());
+    const double rho = rmsRadius(c.x, centre);
     const double wf = c.fx.empty() ? 0.0 : (w > 0 ? w : p.min_feature_weight);
     Eigen::Matrix<double, 6, 6> H;
     Eigen::Matrix<double, 6, 1> g;
-    normalEquations(c, (1.0 - wf) / c.x.size(), c.fx.empty() ? 0.0 : wf / c.fx.size(), centre, rho, H, g);
+    normalEquations(c, (1.0 - wf) / c.x.size(), c.fx.empty() ? 0.0 : wf, centre, rho, H, g);
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(H);
     const Eigen::Matrix<double, 6, 1> v = eig.eigenvectors().col(0);
     // E(T) of Eq. D1 with fresh nearest neighbours; SIFT pairs: those kept at the result.
@@ -237,6 +259,7 @@ void SiftIcp::compute(const Eigen::Matrix4d& initial, SiftIcpResult& result) con
       const Eigen::Vector3d t = X.topRightCorner<3, 1>();
       double structural = 0.0, feature = 0.0;
       int ns = 0, nf = 0;
+      double feature_weights = 0.0;
       for (int i : samples) {
         const ViewPoint& sp = (*source_)[i];
         const Eigen::Vector3d xi = R * sp.getVector3fMap().cast<double>() + t;
@@ -253,10 +276,12 @@ void SiftIcp::compute(const Eigen::Matrix4d& initial, SiftIcpResult& result) con
       }
       for (size_t l = 0; l < c.feature_kept.size(); ++l) {
         if (!c.feature_kept[l]) continue;
-        feature += (R * feature_source_[l].cast<double>() + t - feature_target_[l].cast<double>()).squaredNorm();
+        feature += feature_weight_[l] *
+                   (R * feature_source_[l].cast<double>() + t - feature_target_[l].cast<double>()).squaredNorm();
+        feature_weights += feature_weight_[l];
         ++nf;
       }
-      return (ns ? (1.0 - wf) * structural / ns : 0.0) + (nf ? wf * feature / nf : 0.0);
+      return (ns ? (1.0 - wf) * structural / ns : 0.0) + (nf ? wf * feature / feature_weights : 0.0);
     };
     const double base = cost(T);
     const double delta = p.constraint_displacement;

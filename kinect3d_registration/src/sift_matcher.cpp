@@ -10,6 +10,13 @@
 
 namespace kinect3d {
 
+namespace {
+/// Features built by hand (tests, moved keypoints) may come without incidence: facing the camera.
+double incidenceOf(const SiftFeatures& features, size_t i) {
+  return i < features.incidence.size() ? features.incidence[i] : 1.0;
+}
+}  // namespace
+
 void FeatureMatches::clear() {
   source.clear();
   target.clear();
@@ -85,15 +92,16 @@ void SiftFeatureMatcher::extract(const RGBDFrame& frame, SiftFeatures& features)
     cv::KeyPoint kp = keypoints[i];
     kp.pt.x += static_cast<float>(roi.x);
     kp.pt.y += static_cast<float>(roi.y);
-    double depth = 0.0;
-    if (!keypointDepth(frame, kp.pt.x, kp.pt.y, parameters_.max_depth_residual, depth)) continue;
+    double depth = 0.0, incidence = 1.0;
+    if (!keypointDepth(frame, kp.pt.x, kp.pt.y, parameters_.max_depth_residual, depth, &incidence)) continue;
     features.keypoints.push_back(kp);
     features.descriptors.push_back(descriptors.row(static_cast<int>(i)));
     features.points.push_back(k.backProject(kp.pt.x, kp.pt.y, static_cast<float>(depth)));
+    features.incidence.push_back(static_cast<float>(incidence));
   }
 }
 
-bool keypointDepth(const RGBDFrame& frame, float x, float y, float max_residual, double& depth) {
+bool keypointDepth(const RGBDFrame& frame, float x, float y, float max_residual, double& depth, double* incidence) {
   const int u = static_cast<int>(std::lround(x)), v = static_cast<int>(std::lround(y));
   constexpr int r = 2;
   if (u < r || v < r || u >= frame.width() - r || v >= frame.height() - r) return false;
@@ -119,6 +127,17 @@ bool keypointDepth(const RGBDFrame& frame, float x, float y, float max_residual,
   const double sse = std::max(0.0, zz - plane.dot(rhs));
   if (std::sqrt(sse / ((2 * r + 1) * (2 * r + 1))) > max_residual) return false;
   depth = plane(0);
+  if (incidence) {
+    // Surface P(u, v) = z(u, v) r(u, v), r = ((u - cx) / fx, (v - cy) / fy, 1); its tangents at the
+    // keypoint are z_u r + z (1/fx, 0, 0) and z_v r + z (0, 1/fy, 0) with z_u, z_v the plane's slopes.
+    const CameraIntrinsics& k = frame.intrinsics;
+    const Eigen::Vector3d ray((x - k.cx) / k.fx, (y - k.cy) / k.fy, 1.0);
+    const Eigen::Vector3d tu = plane(1) * ray + Eigen::Vector3d(depth / k.fx, 0.0, 0.0);
+    const Eigen::Vector3d tv = plane(2) * ray + Eigen::Vector3d(0.0, depth / k.fy, 0.0);
+    const Eigen::Vector3d normal = tu.cross(tv);
+    const double norms = normal.norm() * ray.norm();
+    *incidence = norms > 0 ? std::abs(normal.dot(ray)) / norms : 1.0;
+  }
   return true;
 }
 
@@ -139,13 +158,14 @@ void SiftFeatureMatcher::extractWarped(const RGBDFrame& warped, const cv::Mat& r
                     p11 = reference_pixel.at<cv::Vec2f>(v0 + 1, u0 + 1);
     if (p00[0] < 0 || p10[0] < 0 || p01[0] < 0 || p11[0] < 0) continue;
     const cv::Vec2f p = (1 - a) * (1 - b) * p00 + a * (1 - b) * p10 + (1 - a) * b * p01 + a * b * p11;
-    double depth = 0.0;
-    if (!keypointDepth(reference, p[0], p[1], parameters_.max_depth_residual, depth)) continue;
+    double depth = 0.0, incidence = 1.0;
+    if (!keypointDepth(reference, p[0], p[1], parameters_.max_depth_residual, depth, &incidence)) continue;
     cv::KeyPoint at_reference = kp;
     at_reference.pt = cv::Point2f(p[0], p[1]);
     features.keypoints.push_back(at_reference);
     features.descriptors.push_back(found.descriptors.row(static_cast<int>(i)));
     features.points.push_back(reference.intrinsics.backProject(p[0], p[1], static_cast<float>(depth)));
+    features.incidence.push_back(static_cast<float>(incidence));
   }
 }
 
@@ -170,7 +190,8 @@ void SiftFeatureMatcher::match(const SiftFeatures& source, const SiftFeatures& t
     matches.source.push_back(source.points[s]);
     matches.target.push_back(target.points[t]);
     matches.sigma.push_back(parameters_.noise.pairSigma(source.points[s].z(), target.points[t].z(),
-                                                        0.5 * (source.focal_px + target.focal_px)));
+                                                        0.5 * (source.focal_px + target.focal_px),
+                                                        incidenceOf(source, s), incidenceOf(target, t)));
     matches.source_keypoint.push_back(s);
     matches.target_keypoint.push_back(t);
   }
@@ -223,7 +244,8 @@ void SiftFeatureMatcher::matchGuided(const SiftFeatures& source, const SiftFeatu
     matches.source.push_back(source.points[s]);
     matches.target.push_back(target.points[j]);
     matches.sigma.push_back(parameters_.noise.pairSigma(source.points[s].z(), target.points[j].z(),
-                                                        0.5 * (source.focal_px + target.focal_px)));
+                                                        0.5 * (source.focal_px + target.focal_px),
+                                                        incidenceOf(source, s), incidenceOf(target, j)));
     matches.source_keypoint.push_back(static_cast<int>(s));
     matches.target_keypoint.push_back(j);
   }

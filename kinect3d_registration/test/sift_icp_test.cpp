@@ -20,6 +20,7 @@ struct ViewPair {
   TurntableScene scene;
   ViewCloud::Ptr source = pcl::make_shared<ViewCloud>(), target = pcl::make_shared<ViewCloud>();
   std::vector<Eigen::Vector3f> pf, qf;
+  std::vector<double> sf;  ///< Per-pair sigma (empty: equal weights).
   Eigen::Matrix4d truth;
 
   /// Target at turntable angle `start`, source 24 degrees further.
@@ -54,7 +55,7 @@ struct ViewPair {
     SiftIcp icp(p);
     icp.setInputSource(source);
     icp.setInputTarget(target);
-    icp.setFeaturePairs(pf, qf);
+    icp.setFeaturePairs(pf, qf, sf);
     SiftIcpResult result;
     icp.compute(initial, result);
     return result;
@@ -131,6 +132,38 @@ TEST(SiftIcp, PlantedWrongSiftPairsAreRejectedAndDoNotMoveTheResult) {
   for (size_t l = 0; l < r.feature_inlier.size(); ++l) (l < good ? good_kept : planted_kept) += r.feature_inlier[l];
   EXPECT_LE(planted_kept, 1);
   EXPECT_GE(good_kept, 0.8 * good);
+}
+
+TEST(SiftIcp, NoisyPairsCountLessByTheirSigma) {
+  // On a textured cylinder the SIFT pairs alone fix the turn. Every second pair's target is moved by
+  // a 1 degree spin about the axis (0.7 mm at the surface: inside every gate) and given 5 times the
+  // sigma of the others: weighted by 1 / sigma^2 it barely moves the result, unweighted it moves it
+  // by half a degree.
+  ViewPair pair{TurntableScene{}};
+  ASSERT_GE(pair.pf.size(), 20u);
+  const Eigen::Matrix3d spin = Eigen::AngleAxisd(M_PI / 180.0, pair.scene.axis()).toRotationMatrix();
+  const Eigen::Vector3d c = pair.scene.centre();
+  // The target view (turntable angle 0) is the frame of axis() and centre().
+  for (size_t l = 0; l < pair.pf.size(); ++l) {
+    const bool noisy = l % 2 == 1;
+    pair.sf.push_back(noisy ? 0.005 : 0.001);
+    if (noisy) pair.qf[l] = (spin * (pair.qf[l].cast<double>() - c) + c).cast<float>();
+  }
+  double weighted_deg, unweighted_deg, m;
+  pair.error(pair.run(SiftIcpParameters{}, pair.truth).transform, weighted_deg, m);
+  pair.sf.clear();
+  pair.error(pair.run(SiftIcpParameters{}, pair.truth).transform, unweighted_deg, m);
+  EXPECT_LT(weighted_deg, 0.25);
+  EXPECT_GT(unweighted_deg, 0.35);
+}
+
+TEST(SiftIcp, FeatureSigmasMustMatchThePairsAndBePositive) {
+  SiftIcp icp;
+  const std::vector<Eigen::Vector3f> points(3, Eigen::Vector3f(0.f, 0.f, 0.8f));
+  EXPECT_THROW(icp.setFeaturePairs(points, points, {0.001, 0.001}), std::invalid_argument);
+  EXPECT_THROW(icp.setFeaturePairs(points, points, {0.001, 0.0, 0.001}), std::invalid_argument);
+  EXPECT_NO_THROW(icp.setFeaturePairs(points, points, {0.001, 0.002, 0.001}));
+  EXPECT_NO_THROW(icp.setFeaturePairs(points, points));
 }
 
 TEST(SiftIcp, DynamicWeightDecaysFromInitialToFloor) {

@@ -91,7 +91,7 @@ TEST(SiftFeatureMatcher, NoColourOrNoTextureGivesNoUsableMatches) {
   EXPECT_EQ(fa.size(), 0u);
 }
 
-TEST(SiftFeatureMatcher, KeypointDepthFitsASlantedPlaneButRejectsADepthStep) {
+TEST(SiftFeatureMatcher, KeypointDepthFitsASlantedPlaneWithItsIncidenceButRejectsADepthStep) {
   RGBDFrame frame;
   frame.intrinsics = CameraIntrinsics::kinect1();
   frame.depth = cv::Mat(480, 640, CV_32FC1);
@@ -99,9 +99,13 @@ TEST(SiftFeatureMatcher, KeypointDepthFitsASlantedPlaneButRejectsADepthStep) {
   const float slope = 0.8f / 525.0f * std::tan(70.0f * static_cast<float>(M_PI) / 180.0f);
   for (int v = 0; v < 480; ++v)
     for (int u = 0; u < 640; ++u) frame.depth.at<float>(v, u) = 0.8f + slope * (u - 320);
-  double depth = 0.0;
-  ASSERT_TRUE(keypointDepth(frame, 320.3f, 240.0f, 0.003f, depth));
+  double depth = 0.0, incidence = 0.0;
+  ASSERT_TRUE(keypointDepth(frame, 320.3f, 240.0f, 0.003f, depth, &incidence));
   EXPECT_NEAR(depth, 0.8 + slope * 0.3, 1e-4);
+  EXPECT_NEAR(incidence, std::cos(70.0 * M_PI / 180.0), 0.01);
+  frame.depth.setTo(0.8f);  // facing the camera
+  ASSERT_TRUE(keypointDepth(frame, 320.0f, 240.0f, 0.003f, depth, &incidence));
+  EXPECT_NEAR(incidence, 1.0, 1e-6);
   // A 2 cm step through the window (an occluding edge) is no surface.
   for (int v = 0; v < 480; ++v)
     for (int u = 0; u < 640; ++u) frame.depth.at<float>(v, u) = u < 320 ? 0.8f : 0.82f;

@@ -18,8 +18,8 @@ warped_matching: true          # ... and with the recent views warped to the pre
 ransac_inlier_sigmas: 3.0      # RANSAC inlier threshold in sigmas of the pair's depth noise
 min_sift_inliers: 12           # fewer RANSAC inliers -> FPFH fallback (or failure)
 max_iterations: 30             # ICP iterations
-initial_feature_weight: 0.5    # w_0 of Eq. F2 (share of the SIFT term at the first iteration)
-min_feature_weight: 0.1        # w_min of Eq. F2 (it keeps deciding motions the surface leaves free)
+initial_feature_weight: 0.8    # w_0 of Eq. F2 (share of the SIFT term at the first iteration)
+min_feature_weight: 0.5        # w_min of Eq. F2 (it keeps deciding motions the surface leaves free)
 weight_decay_iterations: 2.0   # k_w of Eq. F2
 min_fitness: 0.25              # plausibility: fraction of the view within 5 mm of the model
 max_rmse: 0.004                # plausibility: RMSE of those points (m)

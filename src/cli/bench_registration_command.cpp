@@ -30,6 +30,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/bench.h"
+#include "cli/registration_options.h"
 #include "kinect3d_capture/builtin_objects.h"
 #include "kinect3d_capture/error.h"
 #include "kinect3d_capture/triangle_mesh.h"
@@ -114,13 +115,25 @@ MethodRun runOurs(const Scan& scan, const IncrementalRegistrationParameters& p, 
       const size_t k = run.poses.size() - 1;
       double deg, mm;
       pairError(v.pose, scan.truth[0].inverse() * scan.truth[k], scan.centroids[k], deg, mm);
+      // The pair's rotation error split into its part about the turntable axis (the axis of the true
+      // motion; what symmetric objects leave to texture) and the rest.
+      double axial = 0.0, off_axis = 0.0;
+      if (k > 0) {
+        const Eigen::Matrix4d gt_rel = scan.truth[k - 1].inverse() * scan.truth[k];
+        const Eigen::Matrix4d est_rel = run.poses[k - 1].inverse() * run.poses[k];
+        const Eigen::AngleAxisd e(Eigen::Matrix3d((gt_rel.inverse() * est_rel).topLeftCorner<3, 3>()));
+        const Eigen::Vector3d axis = Eigen::AngleAxisd(Eigen::Matrix3d(gt_rel.topLeftCorner<3, 3>())).axis();
+        const Eigen::Vector3d omega = e.angle() * e.axis() * 180.0 / M_PI;
+        axial = omega.dot(axis);
+        off_axis = (omega - axial * axis).norm();
+      }
       const PairwiseResult& r = v.result;
       std::printf(
           "  view %2zu -> %2u  %-6s sift %3d ransac %3d pairs %3d/%3d  fit %.2f rmse %.1f mm  constr %.3f  it %2d  "
-          "%5.1f ms  err %.2f deg %.1f mm  %s\n",
+          "%5.1f ms  err %.2f deg %.1f mm  pair axial %+.3f other %.3f deg  %s\n",
           k, r.target_view, r.coarse_method.c_str(), r.sift_matches, r.ransac_inliers, r.feature_inliers,
-          r.feature_pairs, r.fitness, r.rmse * 1e3, r.constraint_ratio, r.icp_iterations, run.ms.back(), deg, mm,
-          r.status.c_str());
+          r.feature_pairs, r.fitness, r.rmse * 1e3, r.constraint_ratio, r.icp_iterations, run.ms.back(), deg, mm, axial,
+          off_axis, r.status.c_str());
     }
   }
   return run;
@@ -220,6 +233,11 @@ int runBenchRegistration(int argc, char** argv) {
       ("verbose", po::bool_switch(&verbose),
        "print every view of ours and fpfh+icp: coarse step, fit, error, status")  //
       ("json", po::value(&json), "write the results here");
+  // The stage's options (as `kinect3d register` and the node take them) configure `ours`.
+  RegistrationOptions stage;
+  po::options_description stage_options("ours: registration stage options");
+  stage.add(stage_options, /*with_sensor=*/false);
+  options.add(stage_options);
   po::positional_options_description pos;
   po::variables_map vm;
   if (!parseOptions(argc, argv,
@@ -250,8 +268,8 @@ int runBenchRegistration(int argc, char** argv) {
   std::vector<Row> rows;
   PartialCloudBuilder builder;
   for (const std::string& sensor : splitList(sensors)) {
-    IncrementalRegistrationParameters ours;
-    ours.sift.noise = DepthNoiseModel::fromName(sensor);
+    stage.sensor = sensor;
+    const IncrementalRegistrationParameters ours = stage.resolve();
     IncrementalRegistrationParameters fpfh_icp = ours;
     fpfh_icp.coarse = CoarseMethod::kFpfh;
     fpfh_icp.fine = FineMethod::kIcp;

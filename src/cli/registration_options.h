@@ -12,14 +12,17 @@ struct RegistrationOptions {
   std::string target = "model", coarse = "sift", fine = "icp-sift", metric = "point-to-plane", sensor = "kinect1";
   IncrementalRegistrationParameters parameters;
 
-  void add(po::options_description& options) {
+  /// with_sensor = false leaves --sensor to the caller (the bench takes a list of sensors).
+  void add(po::options_description& options, bool with_sensor = true) {
     auto& p = parameters;
-    options.add_options()                                                                                             //
-        ("target", po::value(&target)->default_value(target), "register each view against: model | previous")         //
-        ("coarse", po::value(&coarse)->default_value(coarse), "coarse step: sift | fpfh | none")                      //
-        ("fine", po::value(&fine)->default_value(fine), "fine step: icp-sift | icp | point-to-plane")                 //
-        ("metric", po::value(&metric)->default_value(metric), "icp-sift metric: point-to-plane | point-to-point")     //
-        ("sensor", po::value(&sensor)->default_value(sensor), "depth noise model for thresholds: kinect1 | kinect2")  //
+    if (with_sensor)
+      options.add_options()("sensor", po::value(&sensor)->default_value(sensor),
+                            "depth noise model for thresholds: kinect1 | kinect2");
+    options.add_options()                                                                                          //
+        ("target", po::value(&target)->default_value(target), "register each view against: model | previous")      //
+        ("coarse", po::value(&coarse)->default_value(coarse), "coarse step: sift | fpfh | none")                   //
+        ("fine", po::value(&fine)->default_value(fine), "fine step: icp-sift | icp | point-to-plane")              //
+        ("metric", po::value(&metric)->default_value(metric), "icp-sift metric: point-to-plane | point-to-point")  //
         ("fpfh_fallback", po::value(&p.fpfh_fallback)->default_value(p.fpfh_fallback),
          "fall back to FPFH when SIFT finds too few inliers")                                                      //
         ("voxel_size", po::value(&p.cloud.voxel_size)->default_value(p.cloud.voxel_size), "view cloud voxel (m)")  //
@@ -39,6 +42,8 @@ struct RegistrationOptions {
         ("min_sift_inliers", po::value(&p.min_sift_inliers)->default_value(p.min_sift_inliers),
          "fewest RANSAC inliers for the SIFT coarse step")                                                           //
         ("max_iterations", po::value(&p.icp.max_iterations)->default_value(p.icp.max_iterations), "ICP iterations")  //
+        ("max_source_points", po::value(&p.icp.max_source_points)->default_value(p.icp.max_source_points),
+         "ICP source points per iteration (evenly subsampled)")  //
         ("initial_feature_weight",
          po::value(&p.icp.initial_feature_weight)->default_value(p.icp.initial_feature_weight),
          "w_0 of Eq. F2")  //

@@ -10,16 +10,23 @@
 //   pairs whose normals differ by more than max_normal_angle are dropped, then Eqs. R1-R2 give the
 //   kept sets S_k (structural) and F_k (SIFT).
 // Eq. F1 (extends Eq. 3.2; alpha_i = (1 - w_k) / |S_k| on S_k, 0 elsewhere):
-//   E_k(T) = (1 - w_k) / |S_k| sum_{i in S_k} r_i(T)^2 + w_k / |F_k| sum_{l in F_k} ||T pf_l - qf_l||^2
+//   E_k(T) = (1 - w_k) / |S_k| sum_{i in S_k} r_i(T)^2 + w_k / W_k sum_{l in F_k} omega_l ||T pf_l - qf_l||^2,
+//   omega_l = 1 / sigma_l^2 (the pair's noise, FeatureMatches::sigma; 1 without), W_k = sum_{F_k} omega_l.
+//   A keypoint on a face seen at a slant is localised along the surface 1/cos(theta) times worse
+//   (depth_noise_model.h), and where the surface leaves a motion free (the axis of a textured
+//   cylinder) the SIFT pairs alone decide it, so each pair counts by what it can resolve.
 //   point-to-point: r_i = ||T p_i - q_i*||;  point-to-plane: r_i = n_i* . (T p_i - q_i*).
 //   Each term is normalised by its count so that w_k is the share of the cost whatever the number of
 //   surface points (thousands) and SIFT pairs (tens).
 // Eq. F2 (dynamic weight): w_k = w_min + (w_0 - w_min) exp(-(k - 1) / k_w), and w_k = 0 if F_k is empty.
 //   Early on the nearest neighbours are off by the coarse error while the SIFT pairs are right by
-//   construction, so the photometric term leads; near convergence the dense surface pairs are the
-//   more precise (a SIFT 3D point carries keypoint-localisation and depth-at-keypoint errors) and the
-//   structural term leads. w_min > 0 keeps the SIFT pairs deciding the motions the surface leaves
-//   free (symmetry), where any positive weight is enough.
+//   construction, so the photometric term leads (w_0 = 0.8); near convergence the two share the cost
+//   equally (w_min = 0.5). The dense surface pairs are more numerous but not more right: the
+//   sensor's camera-fixed errors (disparity steps, shadow edges, the same in every view) pull a
+//   near-symmetric object's turn towards no turn. Measured with `bench registration` at 15 views,
+//   Kinect v1: w_min 0.1 -> 0.5 took the textured cylinder's mean error about the turntable axis from
+//   +0.21 to +0.08 deg per pair and the median pair rotation of the four objects from 0.33 to 0.24 deg.
+//   w_min > 0 keeps the SIFT pairs deciding the motions the surface leaves free (symmetry).
 // Minimisation: point-to-point by weighted Kabsch (closed form, Eigen SVD); point-to-plane (and its
 //   SIFT term) by one Gauss-Newton step on the small-angle linearisation, about the source centroid.
 //   Written here because the mixed point-to-plane + point-to-point cost with per-term weights is not
@@ -55,8 +62,8 @@ struct SiftIcpParameters {
   /// Use the SIFT term (false: plain ICP with the same correspondences and rejection).
   bool use_feature_term = true;
   /// Eq. F2: w_0, w_min, k_w.
-  double initial_feature_weight = 0.5;
-  double min_feature_weight = 0.1;
+  double initial_feature_weight = 0.8;
+  double min_feature_weight = 0.5;
   double weight_decay_iterations = 2.0;
   int max_iterations = 30;
   double rotation_epsilon = 1e-4;     ///< rad (0.006 deg)
@@ -97,9 +104,11 @@ class SiftIcp {
   void setInputSource(const ViewCloud::ConstPtr& source);
   /// Target cloud with normals; builds the KD-tree.
   void setInputTarget(const ViewCloud::ConstPtr& target);
-  /// SIFT pairs cf: source_points[l] (source frame) <-> target_points[l] (target frame).
+  /// SIFT pairs cf: source_points[l] (source frame) <-> target_points[l] (target frame), with the
+  /// standard deviation of each pair's difference (omega_l of Eq. F1; empty = equal weights).
+  /// Throws std::invalid_argument when the sizes differ or a sigma is not positive.
   void setFeaturePairs(const std::vector<Eigen::Vector3f>& source_points,
-                       const std::vector<Eigen::Vector3f>& target_points);
+                       const std::vector<Eigen::Vector3f>& target_points, const std::vector<double>& sigma = {});
 
   /// Runs from `initial` (T^(0), e.g. the RANSAC result). Throws std::logic_error without clouds.
   void compute(const Eigen::Matrix4d& initial, SiftIcpResult& result) const;
@@ -112,6 +121,7 @@ class SiftIcp {
   ViewCloud::ConstPtr source_, target_;
   pcl::KdTreeFLANN<ViewPoint> tree_;
   std::vector<Eigen::Vector3f> feature_source_, feature_target_;
+  std::vector<double> feature_weight_;  ///< omega_l, 1 / sigma_l^2
 };
 
 }  // namespace kinect3d

@@ -18,12 +18,16 @@ struct SiftFeatures {
   std::vector<cv::KeyPoint> keypoints;
   cv::Mat descriptors;                  ///< CV_32F, one row per keypoint.
   std::vector<Eigen::Vector3f> points;  ///< Back-projected keypoints, metres, same order.
-  double focal_px = 0.0;                ///< fx of the view, for the noise model.
+  /// |cos| of the angle between each keypoint's viewing ray and the surface normal of its 5x5 depth
+  /// plane (keypointDepth), same order: 1 facing the camera, towards 0 at grazing incidence.
+  std::vector<float> incidence;
+  double focal_px = 0.0;  ///< fx of the view, for the noise model.
   size_t size() const { return keypoints.size(); }
 };
 
 /// Putative 3D correspondences, source[i] <-> target[i]. `sigma[i]` is the standard deviation of
-/// the difference of the two measured points (DepthNoiseModel::pairSigma of their camera depths),
+/// the difference of the two measured points (DepthNoiseModel::pairSigma of their camera depths and
+/// incidence angles),
 /// so thresholds stay right after the points are moved to another frame.
 struct FeatureMatches {
   std::vector<Eigen::Vector3f> source;
@@ -84,8 +88,10 @@ struct SiftMatcherParameters {
 
 /// Depth at a keypoint (x, y) from a least-squares plane over its 5x5 window; false when a pixel of the
 /// window is invalid or outside the mask, or the plane's RMS residual exceeds `max_residual` metres (a
-/// depth edge; a slanted face fits its plane).
-bool keypointDepth(const RGBDFrame& frame, float x, float y, float max_residual, double& depth);
+/// depth edge; a slanted face fits its plane). `incidence`, when given, receives |cos| of the angle
+/// between the viewing ray and the plane's normal.
+bool keypointDepth(const RGBDFrame& frame, float x, float y, float max_residual, double& depth,
+                   double* incidence = nullptr);
 
 class SiftFeatureMatcher {
  public:
