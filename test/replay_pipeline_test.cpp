@@ -1,6 +1,7 @@
 // Checker of replay_pipeline.test: listens to the end of the node graph and compares with the simulator's
 // ground truth. A textured cylinder at 15 views (24 degrees apart): symmetric geometry that ICP alone
 // cannot register, so the SIFT term has to do its work.
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <mutex>
@@ -108,6 +109,23 @@ TEST(ReplayPipeline, EveryViewIsRegisteredNearTheGroundTruthAndOnTf) {
   const std::string last = "kinect3d_view_" + std::to_string(last_registered);
   EXPECT_TRUE(tf_buffer.canTransform("object", last, ros::Time(0), ros::Duration(5.0)))
       << "object -> " << last << " is not on /tf_static";
+  // The live camera pose: on /tf at the view's stamp, attached above the driver's static camera tree
+  // (object -> camera_link -> camera_rgb_optical_frame), equal to the view's registered pose.
+  const kinect3d::RegisteredView::ConstPtr last_view =
+      *std::find_if(received.rbegin(), received.rend(),
+                    [&](const auto& v) { return static_cast<int>(v->view_id) == last_registered; });
+  ASSERT_TRUE(tf_buffer.canTransform("object", "camera_rgb_optical_frame", last_view->header.stamp, ros::Duration(5.0)))
+      << "no live camera pose object -> camera_rgb_optical_frame on /tf at view " << last_registered << "'s stamp";
+  Eigen::Isometry3d last_pose;
+  tf2::fromMsg(last_view->pose, last_pose);
+  const Eigen::Isometry3d live =
+      tf2::transformToEigen(tf_buffer.lookupTransform("object", "camera_rgb_optical_frame", last_view->header.stamp));
+  EXPECT_TRUE(live.isApprox(last_pose, 1e-5)) << "the camera pose on /tf is not view " << last_registered << "'s pose";
+  std::string camera_parent;
+  EXPECT_TRUE(tf_buffer._getParent("camera_link", last_view->header.stamp, camera_parent));
+  EXPECT_EQ(camera_parent, "object") << "the driver's camera tree should hang below object";
+  EXPECT_TRUE(tf_buffer._getParent("camera_rgb_optical_frame", ros::Time(0), camera_parent));
+  EXPECT_EQ(camera_parent, "camera_link") << "the optical frame must keep its one parent";
 
   // Global alignment closed the loop of the full turn; every aligned pose is near the truth in absolute
   // terms now (pairwise drift removed), and the view frames on /tf_static carry the aligned poses.

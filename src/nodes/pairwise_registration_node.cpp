@@ -6,7 +6,10 @@
 // failed view is published with result.success false and no tf, and is not merged. Lazily published:
 // `registration/model_cloud` (the downsampled model, PointCloud2 in `object`). Service
 // `registration/reset` starts a new scan. The final poses of global_alignment (`alignment/poses`)
-// replace the kinect3d_view_<k> frames on /tf_static (this node owns them). Parameters:
+// replace the kinect3d_view_<k> frames on /tf_static (this node owns them). The live camera pose
+// goes on /tf at each registered view's stamp (publish_camera_tf): object -> the root of the tree
+// the view's optical frame hangs in (camera_link under the driver's static tf), so that the optical
+// frame keeps its one parent; object -> the optical frame itself when no one publishes it. Parameters:
 // launch/config/pairwise_registration.yaml (the same names as `kinect3d register` options).
 #include <atomic>
 #include <mutex>
@@ -19,7 +22,10 @@
 #include <sensor_msgs/PointCloud2.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_eigen/tf2_eigen.h>
+#include <tf2_ros/buffer.h>
 #include <tf2_ros/static_transform_broadcaster.h>
+#include <tf2_ros/transform_broadcaster.h>
+#include <tf2_ros/transform_listener.h>
 
 #include "kinect3d/RGBDView.h"
 #include "kinect3d/RegisteredView.h"
@@ -32,10 +38,11 @@ namespace {
 
 class PairwiseRegistrationNode {
  public:
-  PairwiseRegistrationNode() : pnh_("~") {
+  PairwiseRegistrationNode() : pnh_("~"), tf_listener_(tf_buffer_) {
     kinect3d::IncrementalRegistrationParameters p;
     std::string target, coarse, fine, metric, sensor;
     pnh_.param<std::string>("input_topic", input_topic_, "superres");
+    pnh_.param("publish_camera_tf", publish_camera_tf_, true);
     pnh_.param<std::string>("target", target, "model");
     pnh_.param<std::string>("coarse", coarse, "sift");
     pnh_.param<std::string>("fine", fine, "icp-sift");
@@ -82,7 +89,8 @@ class PairwiseRegistrationNode {
                     << p.min_sift_inliers << ", max_iterations " << p.icp.max_iterations << ", feature weight "
                     << p.icp.initial_feature_weight << " -> " << p.icp.min_feature_weight << " over "
                     << p.icp.weight_decay_iterations << " it, min_fitness " << p.min_fitness << ", max_rmse "
-                    << p.max_rmse << ", min_constraint_ratio " << p.min_constraint_ratio);
+                    << p.max_rmse << ", min_constraint_ratio " << p.min_constraint_ratio << ", publish_camera_tf "
+                    << publish_camera_tf_);
     updater_.setHardwareID("pairwise_registration");
     updater_.add("pairwise registration", this, &PairwiseRegistrationNode::diagnose);
     timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.update(); });
@@ -176,6 +184,7 @@ class PairwiseRegistrationNode {
       tf.header.frame_id = "object";
       tf.child_frame_id = view_frame;
       tf_static_.sendTransform(tf);  // accumulates: every registered view stays on /tf_static
+      if (publish_camera_tf_) publishCameraPose(msg->header, view.pose);
       if (model_pub_.getNumSubscribers() > 0) {
         sensor_msgs::PointCloud2 model;
         pcl::toROSMsg(registration_->model(), model);
@@ -184,6 +193,42 @@ class PairwiseRegistrationNode {
         model_pub_.publish(model);
       }
     }
+  }
+
+  /// DESIGN 2: the live camera pose object -> camera on /tf at the view's stamp. tf allows one parent
+  /// per frame and the driver's static tf already parents the optical frame (camera_link -> ... ->
+  /// optical), so the pose is attached above the root of that tree: T_object_root = T_object_optical
+  /// T_optical_root. Without a tree (a bag without /tf_static) the optical frame itself is the root.
+  void publishCameraPose(const std_msgs::Header& header, const Eigen::Matrix4d& pose) {
+    const std::string& optical = header.frame_id;
+    if (optical.empty()) return;
+    if (optical == "object") return;
+    // Up the tree to its root, stopping below `object` (our own earlier poses hang the root there).
+    std::string root = optical, parent;
+    for (int depth = 0;
+         depth < 32 && tf_buffer_._getParent(root, ros::Time(0), parent) && parent != root && parent != "object";
+         ++depth)
+      root = parent;
+    Eigen::Isometry3d object_to_root(pose);
+    if (root != optical) {
+      try {
+        object_to_root =
+            object_to_root * tf2::transformToEigen(tf_buffer_.lookupTransform(optical, root, ros::Time(0)));
+      } catch (const tf2::TransformException& e) {
+        ROS_WARN_STREAM_THROTTLE(
+            10.0, "pairwise_registration: no camera pose on /tf: " << optical << " -> " << root << ": " << e.what());
+        return;
+      }
+    }
+    if (root != camera_tf_child_) {
+      ROS_INFO_STREAM("pairwise_registration: live camera pose on /tf as object -> " << root);
+      camera_tf_child_ = root;
+    }
+    geometry_msgs::TransformStamped tf = tf2::eigenToTransform(object_to_root);
+    tf.header.stamp = header.stamp;
+    tf.header.frame_id = "object";
+    tf.child_frame_id = root;
+    tf_.sendTransform(tf);
   }
 
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
@@ -212,6 +257,11 @@ class PairwiseRegistrationNode {
   ros::Publisher views_pub_, model_pub_;
   ros::ServiceServer reset_srv_;
   tf2_ros::StaticTransformBroadcaster tf_static_;
+  tf2_ros::TransformBroadcaster tf_;
+  tf2_ros::Buffer tf_buffer_;
+  tf2_ros::TransformListener tf_listener_;
+  bool publish_camera_tf_ = true;
+  std::string camera_tf_child_;
   diagnostic_updater::Updater updater_;
   ros::WallTimer timer_;
   std::atomic<size_t> views_{0}, failed_{0}, errors_{0};
