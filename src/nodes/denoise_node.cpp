@@ -21,6 +21,7 @@
 #include "kinect3d_capture/error.h"
 #include "kinect3d_denoise/depth_denoiser.h"
 #include "ros/conversions.h"
+#include "ros/view_guard.h"
 
 namespace {
 
@@ -100,17 +101,12 @@ class DenoiseNode {
     cv::Mat edges;
     const bool want_edges = edges_pub_.getNumSubscribers() > 0;
     const auto t0 = std::chrono::steady_clock::now();
-    try {
-      in = kinect3d::ros_conversions::frameFromView(*msg);
-      denoiser_.setParams(params);  // one denoiser for the stream: its buffers are kept across views
-      denoiser_.compute(in, out, want_edges ? &edges : nullptr);
-    } catch (const kinect3d::InputError& e) {
+    if (!kinect3d::ros_conversions::guardView("denoise", msg->view_id, sub_.getTopic(), [&] {
+          in = kinect3d::ros_conversions::frameFromView(*msg);
+          denoiser_.setParams(params);  // one denoiser for the stream: its buffers are kept across views
+          denoiser_.compute(in, out, want_edges ? &edges : nullptr);
+        })) {
       ++errors_;
-      ROS_ERROR_STREAM("denoise: view " << msg->view_id << " on " << sub_.getTopic() << " rejected: " << e.what());
-      return;
-    } catch (const std::exception& e) {  // a library failure on odd data must not take the node down
-      ++errors_;
-      ROS_ERROR_STREAM("denoise: view " << msg->view_id << " on " << sub_.getTopic() << " failed: " << e.what());
       return;
     }
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -33,6 +33,7 @@
 #include "kinect3d_capture/error.h"
 #include "kinect3d_registration/incremental_registration.h"
 #include "ros/conversions.h"
+#include "ros/view_guard.h"
 
 namespace {
 
@@ -127,18 +128,10 @@ class PairwiseRegistrationNode {
   void onView(const kinect3d::RGBDView::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
     kinect3d::RegisteredViewResult view;
-    try {
-      const kinect3d::RGBDFrame frame = kinect3d::ros_conversions::frameFromView(*msg);
-      registration_->addView(frame, view);
-    } catch (const kinect3d::InputError& e) {
+    if (!kinect3d::ros_conversions::guardView("pairwise_registration", msg->view_id, sub_.getTopic(), [&] {
+          registration_->addView(kinect3d::ros_conversions::frameFromView(*msg), view);
+        })) {
       ++errors_;
-      ROS_ERROR_STREAM("pairwise_registration: view " << msg->view_id << " on " << sub_.getTopic()
-                                                      << " rejected: " << e.what());
-      return;
-    } catch (const std::exception& e) {  // a library failure on odd data must not take the node down
-      ++errors_;
-      ROS_ERROR_STREAM("pairwise_registration: view " << msg->view_id << " on " << sub_.getTopic()
-                                                      << " failed: " << e.what());
       return;
     }
     const kinect3d::PairwiseResult& r = view.result;

@@ -15,6 +15,7 @@
 #include "kinect3d_capture/error.h"
 #include "kinect3d_capture/green_screen_segmenter.h"
 #include "ros/conversions.h"
+#include "ros/view_guard.h"
 
 namespace {
 
@@ -63,16 +64,11 @@ class SegmentationNode {
   void onView(const kinect3d::RGBDView::ConstPtr& msg) {
     kinect3d::RGBDFrame in, out;
     kinect3d::SegmentationResult result;
-    try {
-      in = kinect3d::ros_conversions::frameFromView(*msg);
-      result = segmenter_.compute(in, out);
-    } catch (const kinect3d::InputError& e) {
+    if (!kinect3d::ros_conversions::guardView("segmentation", msg->view_id, sub_.getTopic(), [&] {
+          in = kinect3d::ros_conversions::frameFromView(*msg);
+          result = segmenter_.compute(in, out);
+        })) {
       ++errors_;
-      ROS_ERROR_STREAM("segmentation: view " << msg->view_id << " on " << sub_.getTopic() << " rejected: " << e.what());
-      return;
-    } catch (const std::exception& e) {  // a library failure on odd data must not take the node down
-      ++errors_;
-      ROS_ERROR_STREAM("segmentation: view " << msg->view_id << " on " << sub_.getTopic() << " failed: " << e.what());
       return;
     }
     ++views_;

@@ -19,6 +19,7 @@
 #include "kinect3d_capture/error.h"
 #include "kinect3d_denoise/depth_super_resolution.h"
 #include "ros/conversions.h"
+#include "ros/view_guard.h"
 
 namespace {
 
@@ -61,18 +62,13 @@ class SuperresNode {
     }
     kinect3d::RGBDFrame in, out;
     const auto t0 = std::chrono::steady_clock::now();
-    try {
-      in = kinect3d::ros_conversions::frameFromView(*msg);
-      cv::Mat edges;
-      if (in.hasColor()) edges = kinect3d::superResolutionEdges(in.rgb, in.depth, kinect3d::DepthEdgeParams());
-      kinect3d::DepthSuperResolution(params_).compute(in, edges, out);
-    } catch (const kinect3d::InputError& e) {
+    if (!kinect3d::ros_conversions::guardView("superres", msg->view_id, sub_.getTopic(), [&] {
+          in = kinect3d::ros_conversions::frameFromView(*msg);
+          cv::Mat edges;
+          if (in.hasColor()) edges = kinect3d::superResolutionEdges(in.rgb, in.depth, kinect3d::DepthEdgeParams());
+          kinect3d::DepthSuperResolution(params_).compute(in, edges, out);
+        })) {
       ++errors_;
-      ROS_ERROR_STREAM("superres: view " << msg->view_id << " on " << sub_.getTopic() << " rejected: " << e.what());
-      return;
-    } catch (const std::exception& e) {  // a library failure on odd data must not take the node down
-      ++errors_;
-      ROS_ERROR_STREAM("superres: view " << msg->view_id << " on " << sub_.getTopic() << " failed: " << e.what());
       return;
     }
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
