@@ -16,6 +16,7 @@
 
 #include "cli/bench.h"
 #include "cli/denoise_options.h"
+#include "cli/json_file.h"
 #include "kinect3d_capture/depth_conversion.h"
 #include "kinect3d_capture/error.h"
 #include "kinect3d_capture/image_io.h"
@@ -52,14 +53,6 @@ Timing timeOf(const std::function<void()>& f) {
   const double c0 = threadCpuMilliseconds();
   f();
   return {std::chrono::duration<double, std::milli>(Clock::now() - t0).count(), threadCpuMilliseconds() - c0};
-}
-
-std::string jsonNumber(double x) {
-  if (!std::isfinite(x)) return "null";
-  std::ostringstream s;
-  s.precision(6);
-  s << x;
-  return s.str();
 }
 
 int runBenchDenoise(int argc, char** argv) {
@@ -249,37 +242,35 @@ int runBenchDenoise(int argc, char** argv) {
   }
 
   if (!json.empty()) {
-    std::ofstream out(json);
-    if (!out) throw InputError(json + ": cannot write");
-    out << "{\n  \"benchmark\": \"denoise\",\n  \"seed\": " << seed << ",\n  \"threads\": " << threads
-        << ",\n  \"degradation\": {\"noise_sigma\": " << deg.noise_sigma
-        << ", \"shadow_px_per_unit\": " << deg.shadow_px_per_unit << ", \"max_shadow_px\": " << deg.max_shadow_px
-        << ", \"random_hole_fraction\": " << deg.random_hole_fraction
-        << ", \"blobs_per_megapixel\": " << deg.blobs_per_megapixel
-        << ", \"edge_band_dropout\": " << deg.edge_band_dropout << "},\n  \"results\": [\n";
-    for (size_t i = 0; i < rows.size(); ++i) {
-      const Row& r = rows[i];
-      out << "    {\"scene\": \"" << r.scene << "\", \"method\": \"" << r.method << "\", \"mae\": " << jsonNumber(r.mae)
-          << ", \"mae_boundary\": " << jsonNumber(r.mae_boundary) << ", \"ssim\": " << jsonNumber(r.ssim)
-          << ", \"ms\": " << jsonNumber(r.ms) << ", \"cpu_ms\": " << jsonNumber(r.cpu_ms)
-          << ", \"hole_pixels\": " << r.holes << ", \"boundary_hole_pixels\": " << r.boundary_holes << "}"
-          << (i + 1 < rows.size() ? "," : "") << "\n";
-    }
-    out << "  ],\n  \"gain_vs_best_baseline_percent\": {";
-    size_t k = 0;
+    nlohmann::json doc;  // NaN (a method that did not run) is written as null
+    doc["benchmark"] = "denoise";
+    doc["seed"] = seed;
+    doc["threads"] = threads;
+    doc["degradation"] = {{"noise_sigma", deg.noise_sigma},
+                          {"shadow_px_per_unit", deg.shadow_px_per_unit},
+                          {"max_shadow_px", deg.max_shadow_px},
+                          {"random_hole_fraction", deg.random_hole_fraction},
+                          {"blobs_per_megapixel", deg.blobs_per_megapixel},
+                          {"edge_band_dropout", deg.edge_band_dropout}};
+    nlohmann::json results = nlohmann::json::array();
+    for (const Row& r : rows)
+      results.push_back({{"scene", r.scene},
+                         {"method", r.method},
+                         {"mae", r.mae},
+                         {"mae_boundary", r.mae_boundary},
+                         {"ssim", r.ssim},
+                         {"ms", r.ms},
+                         {"cpu_ms", r.cpu_ms},
+                         {"hole_pixels", r.holes},
+                         {"boundary_hole_pixels", r.boundary_holes}});
+    doc["results"] = results;
     for (const auto& [scene, g] : gains)
-      out << (k++ ? ", " : "") << "\"" << scene << "\": {\"mae\": " << jsonNumber(g.first)
-          << ", \"mae_boundary\": " << jsonNumber(g.second) << "}";
-    out << "},\n  \"kinect_frame\": \"" << kinect << "\",\n  \"kinect_ms\": {";
-    k = 0;
-    for (const auto& [m, t] : kinect_ms)
-      out << (k++ ? ", " : "") << "\"" << m << "\": {\"wall\": " << jsonNumber(t.wall_ms)
-          << ", \"cpu\": " << jsonNumber(t.cpu_ms) << "}";
-    out << "}";
+      doc["gain_vs_best_baseline_percent"][scene] = {{"mae", g.first}, {"mae_boundary", g.second}};
+    doc["kinect_frame"] = kinect;
+    for (const auto& [m, t] : kinect_ms) doc["kinect_ms"][m] = {{"wall", t.wall_ms}, {"cpu", t.cpu_ms}};
     if (kinect_ms.count("guided") && kinect_ms.count("trilateral"))
-      out << ",\n  \"kinect_trilateral_over_guided_cpu\": "
-          << jsonNumber(kinect_ms["trilateral"].cpu_ms / kinect_ms["guided"].cpu_ms);
-    out << "\n}\n";
+      doc["kinect_trilateral_over_guided_cpu"] = kinect_ms["trilateral"].cpu_ms / kinect_ms["guided"].cpu_ms;
+    writeJsonFile(json, doc, "benchmark JSON");
     std::printf("wrote %s\n", json.c_str());
   }
   return 0;

@@ -30,6 +30,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/bench.h"
+#include "cli/json_file.h"
 #include "cli/registration_options.h"
 #include "kinect3d_capture/builtin_objects.h"
 #include "kinect3d_capture/error.h"
@@ -390,9 +391,7 @@ int runBenchRegistration(int argc, char** argv) {
     }
     doc["scans"] = detail;
     doc["distance_m"] = distance;
-    std::ofstream f(json);
-    if (!f) throw InputError(json + ": cannot write the benchmark JSON");
-    f << doc.dump(1) << "\n";
+    writeJsonFile(json, doc, "benchmark JSON");
     std::printf("wrote %s\n", json.c_str());
   }
   return 0;
