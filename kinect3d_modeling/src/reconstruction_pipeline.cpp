@@ -46,7 +46,7 @@ void ReconstructionPipeline::addView(const RGBDFrame& input, ViewOutcome& outcom
         // view out of it and say why.
         outcome.status = "segmentation failed: " + result.message;
         outcomes_.push_back(outcome);
-        frames_.emplace_back();
+        features_.emplace_back();
         return;
       }
       frame = std::move(segmented);
@@ -83,7 +83,14 @@ void ReconstructionPipeline::addView(const RGBDFrame& input, ViewOutcome& outcom
     outcome.status = e.what();
   }
   outcomes_.push_back(outcome);
-  frames_.push_back(outcome.registered ? std::make_shared<const RGBDFrame>(std::move(frame)) : nullptr);
+  // The loop edge's SIFT features: registration's own, or (registration without SIFT) extracted here.
+  std::shared_ptr<const SiftFeatures> features = outcome.registration.features;
+  if (outcome.registered && !features && frame.hasColor()) {
+    auto extracted = std::make_shared<SiftFeatures>();
+    SiftFeatureMatcher(parameters_.alignment.sift).extract(frame, *extracted);
+    features = extracted;
+  }
+  features_.push_back(outcome.registered ? features : nullptr);
 }
 
 void ReconstructionPipeline::align(GlobalAlignmentResult& result) {
@@ -97,7 +104,7 @@ void ReconstructionPipeline::align(GlobalAlignmentResult& result) {
     v.pose = o.registration.pose;
     v.cloud = o.registration.cloud;
     v.registered = o.registered;
-    v.frame = frames_[i];
+    v.features = features_[i];
     views.push_back(v);
     index.push_back(i);
   }

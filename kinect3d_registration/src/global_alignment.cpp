@@ -88,15 +88,12 @@ void GlobalAlignment::compute(const std::vector<AlignmentView>& views, GlobalAli
   // The SIFT pairs of the loop edge (end -> start, each in its own optical frame), when both views have colour.
   std::vector<Eigen::Vector3f> feature_source, feature_target;
   std::vector<double> feature_sigma;
-  const auto& fs = views[s].frame;
-  const auto& fe = views[e].frame;
-  if (fs && fe && fs->hasColor() && fe->hasColor()) {
+  const auto& fs = views[s].features;
+  const auto& fe = views[e].features;
+  if (fs && fe && fs->size() > 0 && fe->size() > 0) {
     const SiftFeatureMatcher matcher(parameters_.sift);
-    SiftFeatures start_features, end_features;
-    matcher.extract(*fs, start_features);
-    matcher.extract(*fe, end_features);
     FeatureMatches matches;
-    matcher.match(end_features, start_features, matches);
+    matcher.match(*fe, *fs, matches);
     RigidRansacResult ransac;
     if (matches.size() >= 3)
       RigidRansac(parameters_.ransac).compute(matches.source, matches.target, matches.sigma, ransac);

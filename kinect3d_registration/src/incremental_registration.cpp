@@ -151,7 +151,10 @@ void IncrementalRegistration::addView(const RGBDFrame& frame, RegisteredViewResu
 
   const bool want_sift = (P.coarse == CoarseMethod::kSift || P.fine == FineMethod::kIcpSift) && frame.hasColor();
   SiftFeatures features;
-  if (want_sift) matcher_.extract(frame, features);
+  if (want_sift) {
+    matcher_.extract(frame, features);
+    view.features = std::make_shared<const SiftFeatures>(features);
+  }
 
   if (view.cloud->size() < 50) {
     r.status = cannot + "only " + std::to_string(view.cloud->size()) + " object points (mask or depth empty)";

@@ -39,7 +39,11 @@ Scan driftingScan(const std::string& object, double drift_deg, bool with_frames 
     v.view_id = i;
     v.pose = (drift * view.pose).matrix();
     v.cloud = cloud;
-    if (with_frames) v.frame = std::make_shared<RGBDFrame>(view.frame);
+    if (with_frames) {
+      auto features = std::make_shared<SiftFeatures>();
+      SiftFeatureMatcher().extract(view.frame, *features);
+      v.features = features;
+    }
     scan.views.push_back(v);
     scan.truth.push_back(view.pose.matrix());
   }

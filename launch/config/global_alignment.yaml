@@ -2,7 +2,7 @@
 # (Algorithm 3.1) and distribution of the loop's error (eqs. 3.3-3.4) once the scan is complete
 # (kinect3d_registration/global_alignment.h). `kinect3d reconstruct --global-alignment` runs the same.
 frames_topic: superres           # kinect3d/RGBDView whose colour gives the SIFT pairs of the loop edge
-use_sift: true                   # false: geometry only (and no colour frames kept in memory)
+use_sift: true                   # false: geometry only (no SIFT features extracted from frames_topic)
 settle_time: 3.0                 # s after scan/complete and the last registered view before aligning
 overlap_distance: 0.006          # m: a point overlaps another view when it has a point this close (f_ij)
 min_overlap: 0.2                 # threshold of Algorithm 3.1 step 2

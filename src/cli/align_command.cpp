@@ -64,7 +64,11 @@ int runAlign(int argc, char** argv) {
     ViewCloud::Ptr cloud(new ViewCloud);
     builder.compute(frame, *cloud);
     v.cloud = cloud;
-    if (use_sift && frame.hasColor()) v.frame = std::make_shared<const RGBDFrame>(std::move(frame));
+    if (use_sift && frame.hasColor()) {
+      auto features = std::make_shared<SiftFeatures>();
+      SiftFeatureMatcher(p.sift).extract(frame, *features);
+      v.features = features;
+    }
     views.push_back(v);
     stamps.push_back(pose->stamp);
   }

@@ -1,6 +1,7 @@
 // global_alignment: thesis 3.2.3 once a scan is complete. Collects the kinect3d/RegisteredView
-// messages of `registration/views` (clouds and pairwise poses) and the processed colour views of
-// `frames_topic` (for the SIFT pairs of the loop edge); when `scan/complete` has arrived and no
+// messages of `registration/views` (clouds and pairwise poses) and the SIFT features of the processed
+// colour views of `frames_topic` (for the SIFT pairs of the loop edge; only the features are kept, not
+// the images); when `scan/complete` has arrived and no
 // registered view has come for `settle_time` seconds (registration lags the capture), or on the
 // `alignment/run` service, it detects the loop closure (Algorithm 3.1), distributes the loop's error
 // (eqs. 3.3-3.4, kinect3d_registration/global_alignment.h) and publishes the corrected poses of the
@@ -78,7 +79,7 @@ class GlobalAlignmentNode {
     if (view_id != 0 || !done_) return;
     ROS_INFO("global_alignment: view 0 again: a new scan starts");
     views_.clear();
-    frames_.clear();
+    features_.clear();
     complete_ = done_ = false;
   }
 
@@ -106,15 +107,22 @@ class GlobalAlignmentNode {
   }
 
   void onFrame(const kinect3d::RGBDView::ConstPtr& msg) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    startNewScanIfDone(msg->view_id);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      startNewScanIfDone(msg->view_id);
+    }
+    auto features = std::make_shared<kinect3d::SiftFeatures>();
     try {
-      frames_[msg->view_id] =
-          std::make_shared<const kinect3d::RGBDFrame>(kinect3d::ros_conversions::frameFromView(*msg));
+      const kinect3d::RGBDFrame frame = kinect3d::ros_conversions::frameFromView(*msg);
+      if (!frame.hasColor()) return;  // geometry only for this view
+      kinect3d::SiftFeatureMatcher(parameters_.sift).extract(frame, *features);
     } catch (const std::exception& e) {  // the view is rejected upstream too; the loop edge goes without its SIFT
       ROS_WARN_STREAM("global_alignment: view " << msg->view_id << " on " << frames_sub_.getTopic()
                                                 << " unusable for SIFT: " << e.what());
+      return;
     }
+    std::lock_guard<std::mutex> lock(mutex_);
+    features_[msg->view_id] = features;
   }
 
   void onComplete(const std_msgs::Empty::ConstPtr&) {
@@ -148,8 +156,8 @@ class GlobalAlignmentNode {
     std::vector<kinect3d::AlignmentView> views;
     std::vector<ros::Time> stamps;
     for (auto& [id, v] : views_) {  // std::map: scanning order
-      auto it = frames_.find(id);
-      v.alignment.frame = it != frames_.end() ? it->second : nullptr;
+      auto it = features_.find(id);
+      v.alignment.features = it != features_.end() ? it->second : nullptr;
       views.push_back(v.alignment);
       stamps.push_back(v.stamp);
     }
@@ -206,7 +214,7 @@ class GlobalAlignmentNode {
     else
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no loop closure: pairwise poses published");
     stat.add("views", views_.size());
-    stat.add("frames", frames_.size());
+    stat.add("views with SIFT features", features_.size());
     stat.add("published poses", published_);
     stat.add("last status", last_status_);
     stat.add("last ms", last_ms_);
@@ -224,7 +232,7 @@ class GlobalAlignmentNode {
   ros::WallTimer timer_;
   std::mutex mutex_;
   std::map<uint32_t, View> views_;
-  std::map<uint32_t, std::shared_ptr<const kinect3d::RGBDFrame>> frames_;
+  std::map<uint32_t, std::shared_ptr<const kinect3d::SiftFeatures>> features_;
   bool complete_ = false, done_ = false, aligned_ = false;
   ros::WallTime last_view_;
   std::string last_status_ = "waiting";

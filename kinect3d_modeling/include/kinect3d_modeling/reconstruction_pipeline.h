@@ -74,8 +74,8 @@ class ReconstructionPipeline {
   DepthSuperResolution superres_;
   IncrementalRegistration registration_;
   std::vector<ViewOutcome> outcomes_;
-  /// The processed frame of each registered view (for the SIFT pairs of the loop edge), by outcome.
-  std::vector<std::shared_ptr<const RGBDFrame>> frames_;
+  /// The SIFT features of each registered view (for the SIFT pairs of the loop edge), by outcome.
+  std::vector<std::shared_ptr<const SiftFeatures>> features_;
 };
 
 }  // namespace kinect3d

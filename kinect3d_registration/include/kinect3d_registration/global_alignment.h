@@ -59,8 +59,10 @@ struct AlignmentView {
   Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();  ///< View -> object, from pairwise registration.
   ViewCloud::ConstPtr cloud;                           ///< The view's cloud in its own optical frame.
   bool registered = true;                              ///< False: pairwise registration failed.
-  /// The (processed) frame, for the SIFT pairs of the loop edge; may be null (geometry only).
-  std::shared_ptr<const RGBDFrame> frame;
+  /// The view's SIFT features (SiftFeatureMatcher::extract on the processed frame), for the SIFT pairs
+  /// of the loop edge; null or empty = geometry only. Features, not frames: a few hundred keypoints
+  /// instead of ~10 MB of images per view kept until the scan ends.
+  std::shared_ptr<const SiftFeatures> features;
 };
 
 struct GlobalAlignmentResult {

@@ -5,6 +5,7 @@
 // fallback) and the fine step (ICP with the SIFT term). A result whose plausibility checks fail is
 // reported as failed: the view is kept (with its best pose guess) but not merged, and the scan goes on.
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -128,6 +129,9 @@ struct RegisteredViewResult {
   /// View -> object. For a failed view, the best guess (not merged, not to be trusted).
   Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();
   ViewCloud::Ptr cloud;  ///< The view's partial cloud in its own optical frame.
+  /// The view's SIFT features as the coarse step extracted them (null when SIFT was not used or the
+  /// view had no colour), for the loop edge of global alignment.
+  std::shared_ptr<const SiftFeatures> features;
   PairwiseResult result;
 };
 
