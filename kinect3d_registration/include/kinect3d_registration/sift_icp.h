@@ -16,8 +16,8 @@
 //   (depth_noise_model.h), and where the surface leaves a motion free (the axis of a textured
 //   cylinder) the SIFT pairs alone decide it, so each pair counts by what it can resolve.
 //   point-to-point: r_i = ||T p_i - q_i*||;  point-to-plane: r_i = n_i* . (T p_i - q_i*).
-//   Each term is normalised by its count so that w_k is the share of the cost whatever the number of
-//   surface points (thousands) and SIFT pairs (tens).
+//   Each term is normalised by its count (the SIFT term by its total weight W_k) so that w_k is the
+//   share of the cost whatever the number of surface points (thousands) and SIFT pairs (tens).
 // Eq. F2 (dynamic weight): w_k = w_min + (w_0 - w_min) exp(-(k - 1) / k_w), and w_k = 0 if F_k is empty.
 //   Early on the nearest neighbours are off by the coarse error while the SIFT pairs are right by
 //   construction, so the photometric term leads (w_0 = 0.8); near convergence the two share the cost
@@ -34,14 +34,14 @@
 // Convergence: the update's rotation < rotation_epsilon and translation < translation_epsilon, or
 //   max_iterations.
 // Constraint (degeneracy test, after Gelfand et al. 2003): with c the source centroid and rho the RMS
-//   radius about it, H = (1-w)/|S| sum J_i^T J_i + w/|F| sum J_l^T J_l, J_i = [((p_i - c) x n_i)/rho, n_i],
+//   radius about it, H = (1-w)/|S| sum J_i^T J_i + w/W sum omega_l J_l^T J_l, J_i = [((p_i - c) x n_i)/rho, n_i],
 //   J_l = [-[pf_l - c]_x / rho, I_3]; v = the eigenvector of H's smallest eigenvalue, the motion the
 //   cost fixes least (rotation scaled by rho, so v is a displacement in metres at the object's size).
 //   H's eigenvalue itself is not used: on a cylinder, normal noise makes the symmetric motion look
 //   constrained. Instead the pose is moved by +-delta along v and the cost re-evaluated with fresh
 //   nearest neighbours, which on a surface that maps to itself find the same surface again:
 // Eq. D1: constraint = min_{s = +-delta} (E(T_s) - E(T)) / delta^2,
-//   E(T) = (1-w)/|S| sum r_i^2 (point-to-plane, pairs within tau_max) + w/|F| sum_{l in F} e_l^2.
+//   E(T) = (1-w)/|S| sum r_i^2 (point-to-plane, pairs within tau_max) + w/W sum_{l in F} omega_l e_l^2.
 //   About 0 for a motion that changes nothing (a plain cylinder spun about its axis), up to 1 for a
 //   motion every point sees along its normal.
 #include <string>
