@@ -48,36 +48,25 @@ endif()
 target_link_libraries(kinect3d_cli kinect3d_modeling)  # modeling stage
 
 # ---- nodes: one per stage ---------------------------------------------------------------------
+# kinect3d_node(NAME STAGE_LIBRARY [EXTRA_DEPENDENCIES...]): nodes/NAME_node.cpp, linked to its stage.
+function(kinect3d_node name library)
+  add_executable(${name} nodes/${name}_node.cpp)
+  add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp ${ARGN})
+  target_link_libraries(${name} kinect3d_ros ${library} ${catkin_LIBRARIES})
+  install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endfunction()
 # capture stage
 foreach(node driver view_selector segmentation)
-  add_executable(${node} nodes/${node}_node.cpp)
-  add_dependencies(${node} ${PROJECT_NAME}_generate_messages_cpp)
-  target_link_libraries(${node} kinect3d_ros kinect3d_capture ${catkin_LIBRARIES})
-  install(TARGETS ${node} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  kinect3d_node(${node} kinect3d_capture)
 endforeach()
 # denoise stage
-add_executable(denoise nodes/denoise_node.cpp)
-add_dependencies(denoise ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
-target_link_libraries(denoise kinect3d_ros kinect3d_denoise ${catkin_LIBRARIES})
-install(TARGETS denoise RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-add_executable(superres nodes/superres_node.cpp)
-add_dependencies(superres ${PROJECT_NAME}_generate_messages_cpp)
-target_link_libraries(superres kinect3d_ros kinect3d_denoise ${catkin_LIBRARIES})
-install(TARGETS superres RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+kinect3d_node(denoise kinect3d_denoise ${PROJECT_NAME}_gencfg)
+kinect3d_node(superres kinect3d_denoise)
 # registration stage
-add_executable(pairwise_registration nodes/pairwise_registration_node.cpp)
-add_dependencies(pairwise_registration ${PROJECT_NAME}_generate_messages_cpp)
-target_link_libraries(pairwise_registration kinect3d_ros kinect3d_registration ${catkin_LIBRARIES})
-install(TARGETS pairwise_registration RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-add_executable(global_alignment nodes/global_alignment_node.cpp)
-add_dependencies(global_alignment ${PROJECT_NAME}_generate_messages_cpp)
-target_link_libraries(global_alignment kinect3d_ros kinect3d_registration ${catkin_LIBRARIES})
-install(TARGETS global_alignment RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+kinect3d_node(pairwise_registration kinect3d_registration)
+kinect3d_node(global_alignment kinect3d_registration)
 # modeling stage
-add_executable(modeling nodes/modeling_node.cpp)
-add_dependencies(modeling ${PROJECT_NAME}_generate_messages_cpp)
-target_link_libraries(modeling kinect3d_ros kinect3d_modeling ${catkin_LIBRARIES})
-install(TARGETS modeling RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+kinect3d_node(modeling kinect3d_modeling)
 
 install(TARGETS kinect3d_ros kinect3d_cli
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
