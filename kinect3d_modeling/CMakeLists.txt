@@ -17,6 +17,7 @@ if(CATKIN_ENABLE_TESTING)
     test/model_builder_test.cpp
     test/model_evaluation_test.cpp
     test/model_writer_test.cpp
+    test/reconstruction_pipeline_test.cpp
   )
   target_compile_definitions(kinect3d_modeling_test PRIVATE KINECT3D_SHARED_DATA="${KINECT3D_SHARED_DATA}")
   target_include_directories(kinect3d_modeling_test PRIVATE ${PROJECT_SOURCE_DIR}/test/include)

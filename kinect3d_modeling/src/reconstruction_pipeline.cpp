@@ -2,6 +2,8 @@
 
 #include <chrono>
 
+#include <opencv2/imgproc.hpp>
+
 #include "kinect3d_capture/error.h"
 
 namespace kinect3d {
@@ -18,6 +20,38 @@ SegmentationMode parseSegmentationMode(const std::string& name) {
   if (name == "on") return SegmentationMode::kOn;
   if (name == "off") return SegmentationMode::kOff;
   throw InputError("segmentation mode '" + name + "' is not one of auto, on, off");
+}
+
+KeptFrame parseKeptFrame(const std::string& name) {
+  if (name == "none") return KeptFrame::kNone;
+  if (name == "denoised") return KeptFrame::kDenoised;
+  if (name == "registered") return KeptFrame::kRegistered;
+  throw InputError("kept frame '" + name + "' is not one of none, denoised, registered");
+}
+
+RGBDFrame cropToObject(const RGBDFrame& frame, int margin) {
+  cv::Mat object = frame.depth == frame.depth;  // NaN compares false
+  if (frame.hasMask()) object &= frame.mask > 0;
+  cv::Rect roi = cv::boundingRect(object);
+  RGBDFrame crop;
+  crop.stamp = frame.stamp;
+  crop.view_id = frame.view_id;
+  crop.steps = frame.steps;
+  crop.intrinsics = frame.intrinsics;
+  if (roi.area() > 0) {
+    roi = cv::Rect(roi.x - margin, roi.y - margin, roi.width + 2 * margin, roi.height + 2 * margin) &
+          cv::Rect(0, 0, frame.width(), frame.height());
+  } else {
+    roi = cv::Rect();
+  }
+  crop.depth = roi.area() > 0 ? frame.depth(roi).clone() : cv::Mat(0, 0, CV_32FC1);
+  if (frame.hasColor() && roi.area() > 0) crop.rgb = frame.rgb(roi).clone();
+  if (frame.hasMask() && roi.area() > 0) crop.mask = frame.mask(roi).clone();
+  crop.intrinsics.width = roi.width;
+  crop.intrinsics.height = roi.height;
+  crop.intrinsics.cx -= roi.x;
+  crop.intrinsics.cy -= roi.y;
+  return crop;
 }
 
 ReconstructionPipeline::ReconstructionPipeline(const ReconstructionPipelineParameters& parameters)
@@ -60,6 +94,10 @@ void ReconstructionPipeline::addView(const RGBDFrame& input, ViewOutcome& outcom
       outcome.milliseconds["denoise"] = millisecondsSince(start);
     }
 
+    if (parameters_.kept_frame == KeptFrame::kDenoised) {
+      outcome.frame = std::make_shared<const RGBDFrame>(cropToObject(frame, parameters_.kept_frame_margin));
+    }
+
     if (parameters_.superres.factor > 1) {
       auto start = std::chrono::steady_clock::now();
       cv::Mat edges;
@@ -78,6 +116,9 @@ void ReconstructionPipeline::addView(const RGBDFrame& input, ViewOutcome& outcom
     outcome.registered = outcome.registration.result.success;
     outcome.status = outcome.registration.result.status;
     outcome.pose = outcome.registration.pose;
+    if (parameters_.kept_frame == KeptFrame::kRegistered) {
+      outcome.frame = std::make_shared<const RGBDFrame>(cropToObject(frame, parameters_.kept_frame_margin));
+    }
   } catch (const InputError& e) {
     outcome.registered = false;
     outcome.status = e.what();

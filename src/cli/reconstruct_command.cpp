@@ -158,7 +158,7 @@ int runReconstruct(int argc, char** argv) {
       p.stamp = u.stamp;
       p.pose = Eigen::Isometry3d(outcome.pose);
       poses.push_back(p);
-      model_views.push_back({outcome.registration.cloud, outcome.pose});
+      model_views.push_back({outcome.registration.cloud, outcome.pose, outcome.frame});
       if (u.truth) {
         const double rot = rotationErrorDeg(u.truth->rotation(), p.pose.rotation());
         const double trans = 1000.0 * (u.truth->translation() - p.pose.translation()).norm();

@@ -5,11 +5,13 @@
 // colours (3.3.2). PCL's GreedyProjectionTriangulation is the surface-local Delaunay triangulation:
 // each neighbourhood is projected on its tangent plane and triangulated there, the same criterion as
 // the thesis' Delaunay meshing [19] without needing a globally planar parameterisation.
+#include <memory>
 #include <vector>
 
-#include <Eigen/Core>
 #include <pcl/PolygonMesh.h>
+#include <Eigen/Core>
 
+#include "kinect3d_capture/rgbd_frame.h"
 #include "kinect3d_registration/partial_cloud.h"
 
 namespace kinect3d {
@@ -33,8 +35,12 @@ struct ModelBuilderParameters {
 };
 
 struct ModelViewInput {
-  ViewCloud::ConstPtr cloud;  ///< In the view's optical frame, with normals.
+  ViewCloud::ConstPtr cloud;                           ///< In the view's optical frame, with normals.
   Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();  ///< view -> object
+  /// The processed view (segmented, denoised, possibly super-resolved; cropped to the object with the
+  /// principal point shifted, see ReconstructionPipelineParameters::kept_frame) whose depth, mask and
+  /// colour fusion and colour blending read. Null when only the cloud is known (the modeling node).
+  std::shared_ptr<const RGBDFrame> frame;
 };
 
 struct BuiltModel {

@@ -26,6 +26,15 @@ enum class SegmentationMode {
 /// "auto", "on", "off"; throws InputError naming the value.
 SegmentationMode parseSegmentationMode(const std::string& name);
 
+/// Which image of each view the pipeline keeps for the model (ViewOutcome::frame), cropped to the object.
+enum class KeptFrame {
+  kNone,        ///< Keep none (the model is fused from the registration clouds).
+  kDenoised,    ///< The view after segmentation and denoising, before super-resolution.
+  kRegistered,  ///< The view registration saw (super-resolved when super-resolution is on).
+};
+/// "none", "denoised", "registered"; throws InputError naming the value.
+KeptFrame parseKeptFrame(const std::string& name);
+
 struct ReconstructionPipelineParameters {
   SegmentationMode segmentation = SegmentationMode::kAuto;
   GreenScreenSegmenter::Parameters segmenter;
@@ -38,6 +47,10 @@ struct ReconstructionPipelineParameters {
   }();
   IncrementalRegistrationParameters registration;
   GlobalAlignmentParameters alignment;
+  /// The image kept per view for fusion and colour (ViewOutcome::frame).
+  KeptFrame kept_frame = KeptFrame::kRegistered;
+  /// Pixels of margin around the object's bounding box when cropping the kept frame.
+  int kept_frame_margin = 4;
 };
 
 /// What happened to one view.
@@ -49,7 +62,15 @@ struct ViewOutcome {
   /// View -> object after global alignment (align()); the pairwise pose until then.
   Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();
   std::map<std::string, double> milliseconds;  ///< per stage
+  /// The processed view kept for fusion and colour (ReconstructionPipelineParameters::kept_frame), cropped
+  /// to the object's bounding box (mask and valid depth) with the intrinsics shifted; null when none is kept.
+  std::shared_ptr<const RGBDFrame> frame;
 };
+
+/// `frame` cropped to the bounding box of its object pixels (mask, or valid depth without a mask) grown by
+/// `margin` pixels, images deep-copied and the principal point shifted so every pixel keeps its ray. An
+/// empty object gives an empty (0 x 0) frame.
+RGBDFrame cropToObject(const RGBDFrame& frame, int margin);
 
 class ReconstructionPipeline {
  public:

@@ -1,0 +1,69 @@
+#include "kinect3d_modeling/reconstruction_pipeline.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "kinect3d_capture/error.h"
+
+namespace kinect3d {
+namespace {
+
+// A 640 x 480 frame with an object (mask 255, depth 0.7 m + a slope) in the rectangle x 300..339, y 100..129.
+RGBDFrame objectFrame() {
+  RGBDFrame f;
+  f.intrinsics = CameraIntrinsics::kinect1();
+  f.depth = cv::Mat(480, 640, CV_32FC1, cv::Scalar(1.5f));
+  f.mask = cv::Mat::zeros(480, 640, CV_8UC1);
+  f.rgb = cv::Mat(480, 640, CV_8UC3, cv::Scalar(0, 255, 0));
+  for (int v = 100; v < 130; ++v) {
+    for (int u = 300; u < 340; ++u) {
+      f.depth.at<float>(v, u) = 0.7f + 0.001f * (u - 300);
+      f.mask.at<uint8_t>(v, u) = 255;
+      f.rgb.at<cv::Vec3b>(v, u) = cv::Vec3b(u % 256, v % 256, 7);
+    }
+  }
+  return f;
+}
+
+TEST(CropToObject, KeepsOnlyTheObjectBoxAndEveryPixelsRay) {
+  const RGBDFrame f = objectFrame();
+  const RGBDFrame c = cropToObject(f, 3);
+  ASSERT_EQ(c.width(), 40 + 6);
+  ASSERT_EQ(c.height(), 30 + 6);
+  EXPECT_NO_THROW(c.validate("crop"));
+  EXPECT_EQ(c.intrinsics.width, c.width());
+  // The same pixel in both frames back-projects to the same 3D point, with the same colour.
+  for (int v = 0; v < c.height(); ++v) {
+    for (int u = 0; u < c.width(); ++u) {
+      const int U = u + 297, V = v + 97;
+      const float z = c.depth.at<float>(v, u);
+      ASSERT_EQ(z, f.depth.at<float>(V, U));
+      ASSERT_EQ(c.rgb.at<cv::Vec3b>(v, u), f.rgb.at<cv::Vec3b>(V, U));
+      ASSERT_LT((c.intrinsics.backProject(u, v, z) - f.intrinsics.backProject(U, V, z)).norm(), 1e-6f);
+    }
+  }
+  // A deep copy: the crop does not hold the full image.
+  EXPECT_TRUE(c.depth.isContinuous());
+  EXPECT_EQ(c.depth.total(), static_cast<size_t>(46 * 36));
+}
+
+TEST(CropToObject, AtTheImageBorderAndWithoutObject) {
+  RGBDFrame f = objectFrame();
+  const RGBDFrame border = cropToObject(f, 400);  // the margin is clipped to the image
+  EXPECT_EQ(border.width(), 640);
+  EXPECT_EQ(border.height(), 480);
+  f.mask.setTo(0);
+  const RGBDFrame empty = cropToObject(f, 3);
+  EXPECT_EQ(empty.depth.total(), 0u);
+}
+
+TEST(KeptFrame, ParsesTheNamesAndRejectsOthers) {
+  EXPECT_EQ(parseKeptFrame("none"), KeptFrame::kNone);
+  EXPECT_EQ(parseKeptFrame("denoised"), KeptFrame::kDenoised);
+  EXPECT_EQ(parseKeptFrame("registered"), KeptFrame::kRegistered);
+  EXPECT_THROW(parseKeptFrame("raw"), InputError);
+}
+
+}  // namespace
+}  // namespace kinect3d
