@@ -7,6 +7,9 @@
   <arg name="backend" default="freenect" doc="freenect (Microsoft Kinect v1), openni2 (PrimeSense, Xtion, Carmine, .oni), sim or dataset"/>
   <arg name="device" default="" doc="openni2: URI or .oni path (empty = first device); freenect: index; sim/dataset: folder"/>
   <arg name="camera" default="camera" doc="topic namespace of the driver"/>
+  <arg name="rgb_topic" default="$(arg camera)/rgb/image_raw" doc="colour topic (TUM bags: camera/rgb/image_color)"/>
+  <arg name="depth_topic" default="$(arg camera)/depth_registered/image_raw" doc="registered depth topic, 16UC1/mono16 mm or 32FC1 m (TUM bags: camera/depth/image; openni2_launch: also camera/depth_registered/hw_registered/image_rect)"/>
+  <arg name="camera_info_topic" default="$(arg camera)/rgb/camera_info" doc="camera_info of the colour camera"/>
   <arg name="device_mode" default="" doc="WIDTHxHEIGHT@FPS; empty = 640x480@30"/>
   <arg name="rgb_camera_info" default="" doc="camera_info YAML of the colour camera"/>
   <arg name="depth_camera_info" default="" doc="camera_info YAML of the depth camera (freenect)"/>
@@ -30,6 +33,9 @@
 
   <include file="$(find kinect3d)/launch/includes/pipeline.launch.xml">
     <arg name="camera" value="$(arg camera)"/>
+    <arg name="rgb_topic" value="$(arg rgb_topic)"/>
+    <arg name="depth_topic" value="$(arg depth_topic)"/>
+    <arg name="camera_info_topic" value="$(arg camera_info_topic)"/>
     <arg name="mode" value="$(arg mode)"/>
     <arg name="every_n" value="$(arg every_n)"/>
     <arg name="interval" value="$(arg interval)"/>

@@ -7,6 +7,9 @@
   <arg name="rate" default="1.0" doc="playback rate passed to rosbag play -r"/>
   <arg name="start_delay" default="5.0" doc="seconds rosbag play waits so every node has subscribed"/>
   <arg name="camera" default="camera" doc="namespace of the camera topics in the bag"/>
+  <arg name="rgb_topic" default="$(arg camera)/rgb/image_raw" doc="colour topic (TUM bags: camera/rgb/image_color)"/>
+  <arg name="depth_topic" default="$(arg camera)/depth_registered/image_raw" doc="registered depth topic, 16UC1/mono16 mm or 32FC1 m (TUM bags: camera/depth/image; openni2_launch: also camera/depth_registered/hw_registered/image_rect)"/>
+  <arg name="camera_info_topic" default="$(arg camera)/rgb/camera_info" doc="camera_info of the colour camera"/>
   <arg name="mode" default="every_n" doc="view selection mode (manual, every_n, interval)"/>
   <arg name="every_n" default="1" doc="with mode every_n: take every n-th frame of the bag"/>
   <arg name="views" default="75" doc="view budget; the end of the bag also completes the scan"/>
@@ -22,6 +25,9 @@
 
   <include file="$(find kinect3d)/launch/includes/pipeline.launch.xml">
     <arg name="camera" value="$(arg camera)"/>
+    <arg name="rgb_topic" value="$(arg rgb_topic)"/>
+    <arg name="depth_topic" value="$(arg depth_topic)"/>
+    <arg name="camera_info_topic" value="$(arg camera_info_topic)"/>
     <arg name="mode" value="$(arg mode)"/>
     <arg name="every_n" value="$(arg every_n)"/>
     <arg name="views" value="$(arg views)"/>

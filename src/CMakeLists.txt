@@ -5,6 +5,7 @@ include_directories(${PROJECT_SOURCE_DIR}/src ${catkin_INCLUDE_DIRS})
 add_library(kinect3d_ros
   ros/bag_frame_source.cpp
   ros/conversions.cpp
+  ros/frame_stream_monitor.cpp  # view_selector: frames dropped or without partners, named
   ros/bag_writer.cpp  # capture stage: simulated scans as driver-topic bags
 )
 add_dependencies(kinect3d_ros ${PROJECT_NAME}_generate_messages_cpp)

@@ -2,6 +2,7 @@
 catkin_add_gtest(kinect3d_ros_test
   ../kinect3d_capture/test/test_main.cpp
   bag_frame_source_test.cpp
+  frame_stream_monitor_test.cpp
   cli_info_test.cpp
   cli_capture_test.cpp
   cli_align_test.cpp
@@ -65,3 +66,15 @@ add_rostest(modeling_shutdown.test DEPENDENCIES modeling_shutdown_test)
 find_package(roslaunch REQUIRED)
 roslaunch_add_file_check(${PROJECT_SOURCE_DIR}/launch IGNORE_UNSET_ARGS
   DEPENDENCIES driver view_selector segmentation denoise superres pairwise_registration global_alignment modeling)
+
+# bags from other drivers and datasets, and faults in the middle of a bag: a simulated scan's bag rewritten
+# (test/scripts/bag_variant.py) and played through the remaps of pipeline.launch.xml (bag_variant.launch.xml).
+catkin_add_executable_with_gtest(bag_variant_test bag_variant_test.cpp EXCLUDE_FROM_ALL)
+target_include_directories(bag_variant_test PRIVATE ${PROJECT_SOURCE_DIR}/src ${catkin_INCLUDE_DIRS})
+add_dependencies(bag_variant_test kinect3d_cli view_selector segmentation denoise superres pairwise_registration
+  global_alignment modeling ${PROJECT_NAME}_generate_messages_cpp)
+target_link_libraries(bag_variant_test kinect3d_ros kinect3d_capture ${catkin_LIBRARIES})
+foreach(variant tum tum_rgb8 openni2_rect mono16 faults)
+  add_rostest(bag_variant_${variant}.test DEPENDENCIES bag_variant_test)
+endforeach()
+

@@ -6,8 +6,8 @@
 
 #include <cv_bridge/cv_bridge.h>
 #include <gtest/gtest.h>
-#include <rosbag/bag.h>
 #include <ros/time.h>
+#include <rosbag/bag.h>
 
 #include "kinect3d_capture/error.h"
 #include "kinect3d_test/shared_data.h"
@@ -34,7 +34,8 @@ void writeBag(const std::string& path, const std::string& depth_topic, const std
     cv::Mat rgb(k.height, k.width, CV_8UC3, cv::Scalar(10 * i, 20, 30));
     const auto h = header(t, "camera_rgb_optical_frame");
     bag.write(rgb_topic, h.stamp, ros_conversions::imageFromColor(rgb, h));
-    bag.write(depth_topic, h.stamp + ros::Duration(0.005), ros_conversions::imageFromDepth(depth_m, header(t + 0.005, h.frame_id), encoding));
+    bag.write(depth_topic, h.stamp + ros::Duration(0.005),
+              ros_conversions::imageFromDepth(depth_m, header(t + 0.005, h.frame_id), encoding));
     if (with_info) {
       const std::string ns = depth_topic.substr(0, depth_topic.rfind('/'));
       bag.write(ns + "/camera_info", h.stamp, ros_conversions::toCameraInfo(k, h));
@@ -65,6 +66,37 @@ TEST(BagFrameSource, ReadsTumStyleMetricDepth) {
   BagFrameSource source(path);
   ASSERT_EQ(source.size(), 3u);
   EXPECT_NEAR(source.read(1).depth.at<float>(3, 3), 0.6f, 1e-6);
+}
+
+TEST(BagFrameSource, ReadsOpenni2RectifiedMetricDepth) {
+  ros::Time::init();
+  const std::string path = kinect3d_test::scratchDir("bag_rect") + "/rect.bag";
+  writeBag(path, "/camera/depth_registered/hw_registered/image_rect", "/camera/rgb/image_rect_color", "32FC1", true);
+  BagFrameSource source(path);
+  ASSERT_EQ(source.size(), 3u);
+  EXPECT_EQ(source.depthTopic(), "/camera/depth_registered/hw_registered/image_rect");
+  EXPECT_EQ(source.rgbTopic(), "/camera/rgb/image_rect_color");
+  EXPECT_NEAR(source.read(0).depth.at<float>(3, 3), 0.5f, 1e-6);
+}
+
+TEST(BagFrameSource, ReadsMono16DepthAsMillimetres) {
+  ros::Time::init();
+  const std::string path = kinect3d_test::scratchDir("bag_mono16") + "/mono16.bag";
+  {
+    rosbag::Bag bag(path, rosbag::bagmode::Write);
+    const CameraIntrinsics k = CameraIntrinsics::kinect1().scaled(0.1);
+    const auto h = header(10.0, "camera_rgb_optical_frame");
+    sensor_msgs::ImagePtr depth =
+        ros_conversions::imageFromDepth(cv::Mat(k.height, k.width, CV_32FC1, cv::Scalar(0.812)), h, "16UC1");
+    depth->encoding = "mono16";
+    bag.write("/camera/rgb/image_raw", h.stamp,
+              ros_conversions::imageFromColor(cv::Mat(k.height, k.width, CV_8UC3, cv::Scalar(1, 2, 3)), h));
+    bag.write("/camera/depth_registered/image_raw", h.stamp, depth);
+    bag.write("/camera/depth_registered/camera_info", h.stamp, ros_conversions::toCameraInfo(k, h));
+  }
+  BagFrameSource source(path);
+  ASSERT_EQ(source.size(), 1u);
+  EXPECT_NEAR(source.read(0).depth.at<float>(2, 2), 0.812f, 1e-6);
 }
 
 TEST(BagFrameSource, CorruptBagAndMissingCameraInfoAreNamed) {

@@ -4,6 +4,10 @@
      replay.launch; each node reads its parameters from launch/config/<node>.yaml. -->
 <launch>
   <arg name="camera" default="camera" doc="namespace of the driver topics (camera/rgb/..., camera/depth_registered/...)"/>
+  <!-- Other drivers and datasets: their topics remapped onto view_selector's (README, "Bags from other drivers"). -->
+  <arg name="rgb_topic" default="$(arg camera)/rgb/image_raw" doc="colour image (rgb8, bgr8, rgba8, bgra8, mono8); TUM: camera/rgb/image_color"/>
+  <arg name="depth_topic" default="$(arg camera)/depth_registered/image_raw" doc="depth registered to the colour image (16UC1/mono16 mm, 32FC1 m); TUM: camera/depth/image"/>
+  <arg name="camera_info_topic" default="$(arg camera)/rgb/camera_info" doc="camera_info of the colour camera"/>
   <arg name="mode" default="every_n" doc="view selection: manual (service capture_view or a key press), every_n or interval"/>
   <arg name="every_n" default="30" doc="with mode every_n: take every n-th synchronised frame"/>
   <arg name="interval" default="1.0" doc="with mode interval: seconds between views"/>
@@ -19,6 +23,9 @@
     <param name="interval" value="$(arg interval)"/>
     <param name="views" value="$(arg views)"/>
     <param name="camera" value="$(arg camera)"/>
+    <remap from="$(arg camera)/rgb/image_raw" to="$(arg rgb_topic)"/>
+    <remap from="$(arg camera)/depth_registered/image_raw" to="$(arg depth_topic)"/>
+    <remap from="$(arg camera)/rgb/camera_info" to="$(arg camera_info_topic)"/>
   </node>
 
   <node pkg="kinect3d" type="segmentation" name="segmentation" output="screen">

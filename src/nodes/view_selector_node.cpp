@@ -9,8 +9,12 @@
 // up to `views` views. Then it publishes `scan/complete` (std_msgs/Empty, latched), also on the
 // `capture/finish` service (std_srvs/Trigger), at the driver's <camera>/end_of_stream (a recording
 // ended), and, under /use_sim_time (a bag played with --clock), when no frame arrived for
-// `idle_timeout` wall-clock seconds after the first one (the bag ended). Parameters:
-// launch/config/view_selector.yaml.
+// `idle_timeout` wall-clock seconds after the first one (the bag ended). Every frame that cannot
+// become a view gets a warning naming its topic and stamp (ros/frame_stream_monitor.h: frames missing
+// from a topic, a frame without depth or camera_info, a frame the conversion rejects), and the scan goes
+// on: a view that was due on a rejected frame is taken from the next good one. Other drivers' and
+// datasets' topics are remapped onto the three names above (launch/includes/pipeline.launch.xml).
+// Parameters: launch/config/view_selector.yaml.
 #include <poll.h>
 #include <termios.h>
 #include <unistd.h>
@@ -19,6 +23,7 @@
 #include <cmath>
 #include <memory>
 #include <mutex>
+#include <sstream>
 #include <thread>
 
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -35,9 +40,12 @@
 #include "kinect3d/RGBDView.h"
 #include "kinect3d_capture/error.h"
 #include "ros/conversions.h"
+#include "ros/frame_stream_monitor.h"
 
 namespace {
 
+using kinect3d::FrameStreamMonitor;
+using kinect3d::WarningLimiter;
 using Policy =
     message_filters::sync_policies::ApproximateTime<sensor_msgs::Image, sensor_msgs::Image, sensor_msgs::CameraInfo>;
 
@@ -67,6 +75,14 @@ class ViewSelectorNode {
     rgb_sub_.subscribe(nh_, camera_ + "/rgb/image_raw", queue_size_);
     depth_sub_.subscribe(nh_, camera_ + "/depth_registered/image_raw", queue_size_);
     info_sub_.subscribe(nh_, camera_ + "/rgb/camera_info", queue_size_);
+    // The monitor sees each message before the synchroniser does (callbacks run in registration order).
+    FrameStreamMonitor::Params monitor_params;
+    monitor_params.max_interval = max_interval_;
+    monitor_ = std::make_unique<FrameStreamMonitor>(
+        std::vector<std::string>{rgb_sub_.getTopic(), depth_sub_.getTopic(), info_sub_.getTopic()}, monitor_params);
+    rgb_sub_.registerCallback([this](const sensor_msgs::ImageConstPtr& m) { onMessage(0, m->header.stamp); });
+    depth_sub_.registerCallback([this](const sensor_msgs::ImageConstPtr& m) { onMessage(1, m->header.stamp); });
+    info_sub_.registerCallback([this](const sensor_msgs::CameraInfoConstPtr& m) { onMessage(2, m->header.stamp); });
     sync_ =
         std::make_unique<message_filters::Synchronizer<Policy>>(Policy(queue_size_), rgb_sub_, depth_sub_, info_sub_);
     sync_->getPolicy()->setMaxIntervalDuration(ros::Duration(max_interval_));
@@ -110,6 +126,9 @@ class ViewSelectorNode {
                const sensor_msgs::CameraInfoConstPtr& info) {
     std::lock_guard<std::mutex> lock(mutex_);
     last_frame_wall_ = ros::WallTime::now();
+    if (!complete_) {
+      report(monitor_->matched({rgb->header.stamp.toSec(), depth->header.stamp.toSec(), info->header.stamp.toSec()}));
+    }
     const double skew = std::fabs((rgb->header.stamp - depth->header.stamp).toSec());
     if (skew > sync_warning_) {
       ++skewed_;
@@ -122,11 +141,28 @@ class ViewSelectorNode {
     if (complete_ || mode_ == "manual") return;
     bool take = false;
     if (mode_ == "every_n") {
-      take = index % static_cast<size_t>(every_n_) == 0;
+      take = index % static_cast<size_t>(every_n_) == 0 || retry_;
     } else {
       take = taken_ == 0 || (rgb->header.stamp - last_view_stamp_).toSec() >= interval_;
     }
-    if (take) takeView(rgb, depth, info);
+    // A view due on a frame the conversion rejects is taken from the next good frame.
+    if (take) retry_ = !takeView(rgb, depth, info).empty();
+  }
+
+  /// Any message on the synchronised topics (before the synchroniser); takes mutex_.
+  void onMessage(size_t index, const ros::Time& stamp) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!complete_) report(monitor_->received(index, stamp.toSec()));
+  }
+
+  /// Logs the monitor's events, at most a few per topic and kind every 10 s; caller holds mutex_.
+  void report(const std::vector<FrameStreamMonitor::Event>& events) {
+    for (const auto& e : events) {
+      size_t held_back = 0;
+      if (!limiter_.allow(e.topic + std::to_string(e.kind), ros::WallTime::now().toSec(), &held_back)) continue;
+      ROS_WARN_STREAM("view_selector: " << e.text
+                                        << (held_back ? " (" + std::to_string(held_back) + " like it not shown)" : ""));
+    }
   }
 
   /// Publishes a view from the frame; caller holds mutex_. Returns the message on failure, "" on success.
@@ -137,10 +173,18 @@ class ViewSelectorNode {
       frame = kinect3d::ros_conversions::frameFromImages(*rgb, *depth, *info);
     } catch (const kinect3d::InputError& e) {
       ++failures_;
-      ROS_ERROR_STREAM_THROTTLE(5.0, "view_selector: frame from " << rgb_sub_.getTopic() << " / "
-                                                                  << depth_sub_.getTopic()
-                                                                  << " rejected: " << e.what());
-      return e.what();
+      std::ostringstream text;
+      text.setf(std::ios::fixed);
+      text.precision(3);
+      text << "frame at stamp " << rgb->header.stamp.toSec() << " on " << rgb_sub_.getTopic() << " / "
+           << depth_sub_.getTopic() << " / " << info_sub_.getTopic() << " rejected, not taken as view " << taken_
+           << ": " << e.what();
+      size_t held_back = 0;
+      if (limiter_.allow("rejected", ros::WallTime::now().toSec(), &held_back)) {
+        ROS_WARN_STREAM("view_selector: "
+                        << text.str() << (held_back ? " (" + std::to_string(held_back) + " like it not shown)" : ""));
+      }
+      return text.str();
     }
     frame.view_id = static_cast<uint32_t>(taken_);
     frame.steps.push_back("view_selector:" + mode_);
@@ -156,6 +200,7 @@ class ViewSelectorNode {
   /// Publishes scan/complete once; caller holds mutex_.
   void complete(const std::string& why) {
     if (complete_) return;
+    report(monitor_->flush());
     complete_ = true;
     ROS_INFO_STREAM("view_selector: scan complete with " << taken_ << " views: " << why);
     complete_pub_.publish(std_msgs::Empty());
@@ -238,8 +283,9 @@ class ViewSelectorNode {
     std::lock_guard<std::mutex> lock(mutex_);
     if (frames_ == 0) {
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no synchronised frames yet");
-    } else if (skewed_ > 0 || failures_ > 0) {
-      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "rgb/depth stamps skewed or frames rejected");
+    } else if (skewed_ > 0 || failures_ > 0 || monitor_->missingFrames() > 0 || monitor_->unmatchedMessages() > 0) {
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                   "frames missing, unsynchronised or rejected, or rgb/depth stamps skewed");
     } else {
       stat.summary(diagnostic_msgs::DiagnosticStatus::OK, complete_ ? "scan complete" : "selecting views");
     }
@@ -249,6 +295,8 @@ class ViewSelectorNode {
     stat.add("view budget", views_);
     stat.add("skewed pairs", skewed_);
     stat.add("rejected frames", failures_);
+    stat.add("frames missing (gaps)", monitor_->missingFrames());
+    stat.add("messages without partners", monitor_->unmatchedMessages());
     stat.add("last view stamp", last_view_stamp_.toSec());
     stat.add("complete", complete_);
   }
@@ -270,7 +318,9 @@ class ViewSelectorNode {
 
   std::mutex mutex_;
   size_t frames_ = 0, taken_ = 0, skewed_ = 0, failures_ = 0;
-  bool complete_ = false;
+  bool complete_ = false, retry_ = false;
+  std::unique_ptr<FrameStreamMonitor> monitor_;
+  WarningLimiter limiter_;
   ros::Time last_view_stamp_;
   ros::WallTime last_frame_wall_;
   sensor_msgs::ImageConstPtr latest_rgb_, latest_depth_;

@@ -17,8 +17,14 @@ bool endsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-// Preferred first: registered depth in mm (openni2_launch, our driver), then TUM's metric depth.
-const char* kDepthSuffixes[] = {"depth_registered/image_raw", "depth_registered/image", "depth/image", "depth/image_raw"};
+// Preferred first: registered depth in mm (openni2_launch, our driver), openni2_launch's metric and
+// rectified registered depth, then TUM's metric depth.
+const char* kDepthSuffixes[] = {"depth_registered/image_raw",
+                                "depth_registered/image",
+                                "depth_registered/hw_registered/image_rect",
+                                "depth_registered/sw_registered/image_rect",
+                                "depth/image",
+                                "depth/image_raw"};
 const char* kRgbSuffixes[] = {"rgb/image_raw", "rgb/image_color", "rgb/image_rect_color", "rgb/image"};
 
 }  // namespace
@@ -48,7 +54,8 @@ BagFrameSource::BagFrameSource(const std::string& path, double max_difference, c
     };
     depth_topic_ = find(kDepthSuffixes, std::size(kDepthSuffixes));
     rgb_topic_ = find(kRgbSuffixes, std::size(kRgbSuffixes));
-    if (depth_topic_.empty()) throw InputError(path + ": no depth image topic (*/depth_registered/image_raw or */depth/image)");
+    if (depth_topic_.empty())
+      throw InputError(path + ": no depth image topic (*/depth_registered/image_raw or */depth/image)");
     if (rgb_topic_.empty()) throw InputError(path + ": no colour image topic (*/rgb/image_raw or */rgb/image_color)");
     const std::string ns = depth_topic_.substr(0, depth_topic_.rfind('/'));
     std::string info_topic;
@@ -85,7 +92,8 @@ BagFrameSource::BagFrameSource(const std::string& path, double max_difference, c
           best = r;
         }
       }
-      if (best && std::abs((best->header.stamp - d->header.stamp).toSec()) <= max_difference) pairs_.emplace_back(best, d);
+      if (best && std::abs((best->header.stamp - d->header.stamp).toSec()) <= max_difference)
+        pairs_.emplace_back(best, d);
     }
   } catch (const rosbag::BagException& e) {
     throw InputError(path + ": corrupt bag (" + std::string(e.what()) + ")");

@@ -1,6 +1,7 @@
 #pragma once
 // A rosbag of driver topics as a FrameSource: openni2_launch / our driver topics
-// (camera/depth_registered/image_raw 16UC1 mm, camera/rgb/image_raw) or the TUM RGB-D bags
+// (camera/depth_registered/image_raw 16UC1 or mono16 mm, .../image or .../hw_registered/image_rect
+// 32FC1 m, camera/rgb/image_raw or image_rect_color) or the TUM RGB-D bags
 // (camera/depth/image 32FC1 m, camera/rgb/image_color). Topics are found by name suffix, so any
 // camera namespace works.
 #include <string>
