@@ -78,3 +78,7 @@ foreach(variant tum tum_rgb8 openni2_rect mono16 faults)
   add_rostest(bag_variant_${variant}.test DEPENDENCIES bag_variant_test)
 endforeach()
 
+# launch/sim.launch (mesh:= on the virtual turntable, the driver's sim backend live) produces a model; the
+# replay test's checker.
+add_rostest(sim_launch.test DEPENDENCIES replay_pipeline_test driver)
+

@@ -124,8 +124,12 @@ TEST(ReplayPipeline, EveryViewIsRegisteredNearTheGroundTruthAndOnTf) {
   std::string camera_parent;
   EXPECT_TRUE(tf_buffer._getParent("camera_link", last_view->header.stamp, camera_parent));
   EXPECT_EQ(camera_parent, "object") << "the driver's camera tree should hang below object";
+  // The bag's tree is camera_link -> optical frame; the driver's (sim.launch) has rgbd_launch's camera_rgb_frame
+  // between.
+  std::string optical_parent = "camera_link";
+  pnh.getParam("optical_parent", optical_parent);
   EXPECT_TRUE(tf_buffer._getParent("camera_rgb_optical_frame", ros::Time(0), camera_parent));
-  EXPECT_EQ(camera_parent, "camera_link") << "the optical frame must keep its one parent";
+  EXPECT_EQ(camera_parent, optical_parent) << "the optical frame must keep its one parent";
 
   // Global alignment closed the loop of the full turn; every aligned pose is near the truth in absolute
   // terms now (pairwise drift removed), and the view frames on /tf_static carry the aligned poses.
