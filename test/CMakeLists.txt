@@ -82,3 +82,6 @@ endforeach()
 # replay test's checker.
 add_rostest(sim_launch.test DEPENDENCIES replay_pipeline_test driver)
 
+# a camera host apart from the processing host: two network namespaces joined by a veth pair (root only).
+add_rostest(two_hosts.test DEPENDENCIES kinect3d_cli view_selector segmentation denoise superres
+  pairwise_registration global_alignment modeling)

@@ -1,0 +1,39 @@
+<?xml version="1.0"?>
+<!-- The processing host of a two-host set-up (README, "Camera laptop + processing desktop"): every stage
+     after the driver, and rviz, on the machine that runs the ROS master; the camera topics come over
+     the network from camera.launch (or rosbag play with its clock option, and sim_time:=true) on the camera host.
+     Only view_selector subscribes to the camera images, so the stream crosses the network once (rviz:=true
+     adds the colour image a second time). -->
+<launch>
+  <arg name="sim_time" default="false" doc="true when the camera host replays a bag with its clock option"/>
+  <arg name="camera" default="camera" doc="namespace of the camera topics"/>
+  <arg name="rgb_topic" default="$(arg camera)/rgb/image_raw" doc="colour topic (TUM bags: camera/rgb/image_color)"/>
+  <arg name="depth_topic" default="$(arg camera)/depth_registered/image_raw" doc="registered depth topic, 16UC1/mono16 mm or 32FC1 m (TUM bags: camera/depth/image)"/>
+  <arg name="camera_info_topic" default="$(arg camera)/rgb/camera_info" doc="camera_info of the colour camera"/>
+  <arg name="mode" default="manual" doc="view selection: manual (service capture_view or a key press), every_n or interval"/>
+  <arg name="every_n" default="30" doc="with mode every_n: take every n-th synchronised frame"/>
+  <arg name="interval" default="1.0" doc="with mode interval: seconds between views"/>
+  <arg name="views" default="24" doc="view budget; scan/complete is published when it is reached"/>
+  <arg name="denoise_method" default="trilateral" doc="trilateral (thesis ch. 4), jbf, guided, bicubic, median or none"/>
+  <arg name="superres_factor" default="1" doc="depth super-resolution factor: 1 (pass through), 2 or 4"/>
+  <arg name="output_dir" default="$(env HOME)/.ros/kinect3d" doc="where the modeling node writes model.ply, model_cloud.ply, poses.txt"/>
+  <arg name="rviz" default="false" doc="start rviz with the kinect3d view of every stage"/>
+
+  <param name="use_sim_time" value="$(arg sim_time)"/>
+
+  <include file="$(find kinect3d)/launch/includes/pipeline.launch.xml">
+    <arg name="camera" value="$(arg camera)"/>
+    <arg name="rgb_topic" value="$(arg rgb_topic)"/>
+    <arg name="depth_topic" value="$(arg depth_topic)"/>
+    <arg name="camera_info_topic" value="$(arg camera_info_topic)"/>
+    <arg name="mode" value="$(arg mode)"/>
+    <arg name="every_n" value="$(arg every_n)"/>
+    <arg name="interval" value="$(arg interval)"/>
+    <arg name="views" value="$(arg views)"/>
+    <arg name="denoise_method" value="$(arg denoise_method)"/>
+    <arg name="superres_factor" value="$(arg superres_factor)"/>
+    <arg name="output_dir" value="$(arg output_dir)"/>
+  </include>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find kinect3d)/launch/config/kinect3d.rviz"/>
+</launch>
