@@ -50,6 +50,8 @@
 
   <test_depend>rosgraph_msgs</test_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>rostopic</test_depend>
+  <test_depend>iproute2</test_depend>
   <test_depend>rosunit</test_depend>
   <test_depend>gtest</test_depend>
   <test_depend>open3d</test_depend>
