@@ -33,6 +33,8 @@ double rotationErrorDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
 
 int runReconstruct(int argc, char** argv) {
   std::string input, out, segmentation, denoise_method, superres_method, target, coarse, fine, formats, reference;
+  std::string sensor = "kinect1", fusion = "points", mesher = "auto", fusion_frames = "registered";
+  ModelBuilderParameters builder;
   bool global_alignment = true;
   int superres_factor = 1, every = 1;
   size_t max_views = 0;
@@ -54,6 +56,30 @@ int runReconstruct(int argc, char** argv) {
       "views", po::value(&max_views)->default_value(0), "use at most this many views (0 = all)")(
       "every", po::value(&every)->default_value(1), "use every k-th frame of the input")(
       "formats", po::value(&formats)->default_value("ply"), "mesh formats, comma-separated: ply, obj, pcd")(
+      "sensor", po::value(&sensor)->default_value(sensor),
+      "depth noise model (registration thresholds, fusion weights): kinect1, kinect2")(
+      "fusion", po::value(&fusion)->default_value(fusion),
+      "fusion of the views: points (noise-weighted voxel average + MLS), tsdf (volumetric, marching cubes)")(
+      "mesher", po::value(&mesher)->default_value(mesher),
+      "mesh: gp3 (greedy projection, small holes closed), poisson (watertight), tsdf (marching cubes of "
+      "--fusion tsdf); auto = tsdf for --fusion tsdf, else gp3")(
+      "fusion-voxel", po::value(&builder.fusion_voxel)->default_value(builder.fusion_voxel),
+      "fusion voxel (m); 0 = voxel-footprints x the sensor pixel footprint at the views' median depth")(
+      "voxel-footprints", po::value(&builder.voxel_footprints)->default_value(builder.voxel_footprints),
+      "automatic fusion voxel in sensor pixel footprints")(
+      "mls-radius", po::value(&builder.mls_radius)->default_value(builder.mls_radius),
+      "MLS radius (m); 0 = mls-footprints x the footprint, < 0 = no MLS")(
+      "mls-footprints", po::value(&builder.mls_footprints)->default_value(builder.mls_footprints),
+      "automatic MLS radius in sensor pixel footprints")(
+      "edge-margin", po::value(&builder.sampling.edge_margin)->default_value(builder.sampling.edge_margin),
+      "sensor pixels removed at depth edges and the silhouette (0 keeps them)")(
+      "min-confidence", po::value(&builder.min_confidence)->default_value(builder.min_confidence),
+      "points fusion: drop voxels whose summed noise weight is below this fraction of the median's")(
+      "min-incidence", po::value(&builder.sampling.min_incidence)->default_value(builder.sampling.min_incidence),
+      "drop readings at incidence |cos| below this")(
+      "fusion-frames", po::value(&fusion_frames)->default_value(fusion_frames),
+      "the views fused: registered (what registration saw, super-resolved with --superres-factor), denoised "
+      "(before super-resolution)")(
       "reference", po::value(&reference)->default_value(""),
       "reference surface (PLY/OBJ, object frame, metres) to evaluate against; default: the views folder's "
       "reference.ply");
@@ -74,6 +100,15 @@ int runReconstruct(int argc, char** argv) {
   params.registration.target = parseRegistrationTarget(target);
   params.registration.coarse = parseCoarseMethod(coarse);
   params.registration.fine = parseFineMethod(fine);
+  params.registration.sift.noise = DepthNoiseModel::fromName(sensor);
+  params.kept_frame = parseKeptFrame(fusion_frames);
+  if (params.kept_frame == KeptFrame::kNone) throw InputError("--fusion-frames must be registered or denoised");
+  builder.sampling.noise = params.registration.sift.noise;
+  builder.fusion = parseFusionMethod(fusion);
+  builder.mesher = mesher == "auto" ? (builder.fusion == FusionMethod::kTsdf ? MesherMethod::kTsdf : MesherMethod::kGp3)
+                                    : parseMesherMethod(mesher);
+  if (builder.mesher == MesherMethod::kTsdf && builder.fusion != FusionMethod::kTsdf)
+    throw InputError("--mesher tsdf meshes the TSDF volume: it needs --fusion tsdf");
 
   std::unique_ptr<FrameSource> source =
       isBagPath(input) ? std::unique_ptr<FrameSource>(std::make_unique<BagFrameSource>(input)) : openFrameFolder(input);
@@ -187,6 +222,10 @@ int runReconstruct(int argc, char** argv) {
                              {"coarse", coarse},
                              {"fine", fine},
                              {"global_alignment", global_alignment},
+                             {"sensor", sensor},
+                             {"fusion", fusion},
+                             {"mesher", toString(builder.mesher)},
+                             {"fusion_frames", fusion_frames},
                              {"every", every}}},
                            {"global_alignment", alignment_json},
                            {"views", views_json},
@@ -196,16 +235,39 @@ int runReconstruct(int argc, char** argv) {
 
   if (registered > 0) {
     BuiltModel model;
-    ModelBuilder().compute(model_views, model);
+    ModelBuilder(builder).compute(model_views, model);
     std::vector<std::string> wanted = {"cloud_ply"};
     std::stringstream list(formats);
     for (std::string f; std::getline(list, f, ',');) wanted.push_back(f);
     const std::vector<std::string> written = writeModel(model, out, wanted);
-    std::printf("model: %zu fused points, %zu after MLS, %zu triangles\n", model.fused->size(), model.smoothed->size(),
-                model.triangles());
-    report["model"] = {{"fused_points", model.fused->size()},
+    const MeshQuality& q = model.quality;
+    std::printf(
+        "model (%s fusion, %s mesh, voxel %.2f mm, MLS %.2f mm): %zu fused points, %zu model points, %zu triangles, "
+        "%zu boundary edges (%.2f %%)%s; %.0f ms sampling, %.0f fusion, %.0f MLS, %.0f meshing\n",
+        toString(builder.fusion).c_str(), toString(builder.mesher).c_str(), 1000 * model.voxel, 1000 * model.mls_radius,
+        model.fused->size(), model.smoothed->size(), model.triangles(), q.boundary_edges, 100 * q.boundaryFraction(),
+        q.watertight() ? ", watertight" : "", model.milliseconds["sampling"], model.milliseconds["fusion"],
+        model.milliseconds["mls"], model.milliseconds["meshing"]);
+    report["model"] = {{"fusion", toString(builder.fusion)},
+                       {"mesher", toString(builder.mesher)},
+                       {"voxel_m", model.voxel},
+                       {"mls_radius_m", model.mls_radius},
+                       {"removed_edge_pixels", model.removed_edge_pixels},
+                       {"fused_points", model.fused->size()},
                        {"points", model.smoothed->size()},
                        {"triangles", model.triangles()},
+                       {"mesh_quality",
+                        {{"vertices", q.vertices},
+                         {"boundary_edges", q.boundary_edges},
+                         {"boundary_fraction", q.boundaryFraction()},
+                         {"non_manifold_edges", q.non_manifold_edges},
+                         {"inconsistent_edges", q.inconsistent_edges},
+                         {"degenerate", q.degenerate},
+                         {"duplicate", q.duplicate},
+                         {"nan_vertices", q.nan_vertices},
+                         {"uncoloured", q.uncoloured},
+                         {"watertight", q.watertight()}}},
+                       {"milliseconds", model.milliseconds},
                        {"files", written}};
     if (reference.empty()) {
       if (const auto* views = dynamic_cast<const ViewsFolder*>(source.get())) reference = views->referencePath();

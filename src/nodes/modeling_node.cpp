@@ -54,12 +54,19 @@ class ModelingNode {
     pnh_.param("mesh_mu", p.mesh_mu, p.mesh_mu);
     pnh_.param("outlier_neighbours", p.outlier_neighbours, p.outlier_neighbours);
     pnh_.param("outlier_stddev", p.outlier_stddev, p.outlier_stddev);
+    std::string sensor, mesher;
+    pnh_.param<std::string>("sensor", sensor, "kinect1");
+    pnh_.param<std::string>("mesher", mesher, "gp3");
+    p.sampling.noise = kinect3d::DepthNoiseModel::fromName(sensor);
+    p.mesher = kinect3d::parseMesherMethod(mesher);
+    if (p.mesher == kinect3d::MesherMethod::kTsdf)
+      throw kinect3d::InputError("modeling: mesher tsdf needs the views' depth images; use gp3 or poisson");
     for (const std::string& f : formats_) {
       if (std::find(kinect3d::modelFormats().begin(), kinect3d::modelFormats().end(), f) ==
           kinect3d::modelFormats().end())
         throw kinect3d::InputError("modeling: format '" + f + "' is not one of ply, obj, pcd, cloud_ply");
     }
-    if (p.fusion_voxel <= 0.f) throw kinect3d::InputError("modeling: fusion_voxel must be > 0");
+    if (p.fusion_voxel < 0.f) throw kinect3d::InputError("modeling: fusion_voxel must be >= 0 (0 = automatic)");
 
     views_sub_ = nh_.subscribe("registration/views", 100, &ModelingNode::onView, this);
     poses_sub_ = nh_.subscribe("alignment/poses", 1, &ModelingNode::onPoses, this);

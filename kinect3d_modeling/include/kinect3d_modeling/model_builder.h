@@ -1,37 +1,78 @@
 #pragma once
-// From registered views to the model (thesis 3.3): the partial clouds moved into the `object` frame and
-// fused on a voxel grid, Moving Least Squares de-noising (3.3.1, eq. 3.5; PCL's MovingLeastSquares with a
-// Gaussian weight theta and a polynomial g), and a triangulation of the smoothed points with vertex
-// colours (3.3.2). PCL's GreedyProjectionTriangulation is the surface-local Delaunay triangulation:
-// each neighbourhood is projected on its tangent plane and triangulated there, the same criterion as
-// the thesis' Delaunay meshing [19] without needing a globally planar parameterisation.
+// From registered views to the model (thesis 3.3). Each view's processed frame is read through the sensor
+// model (view_samples.h: depth-edge / flying-pixel removal, per-reading weights 1 / sigma(p)^2 of
+// DepthNoiseModel, sampling-aware for super-resolved frames), then fused with the final poses, one of:
+//  - points: a weighted average per voxel (position, normal, colour), statistical outlier removal and Moving
+//    Least Squares de-noising (3.3.1, eq. 3.5; PCL MovingLeastSquares, Gaussian weight theta, polynomial g);
+//  - tsdf: a truncated signed distance volume with Curless-Levoy weights from the noise model and marching
+//    cubes (tsdf_volume.h); its surface is closed (watertight).
+// and meshed (3.3.2), one of:
+//  - gp3: PCL's GreedyProjectionTriangulation, the surface-local Delaunay triangulation (each neighbourhood
+//    projected on its tangent plane and triangulated there: the thesis' Delaunay criterion [19] without a
+//    globally planar parameterisation), its small holes then closed (mesh_repair.h);
+//  - poisson: pcl::Poisson (Kazhdan 2006), watertight; components away from the data are dropped;
+//  - tsdf: the marching-cubes surface of the TSDF (needs fusion tsdf).
+// Voxel, MLS and mesh radii default to multiples of the sensor's pixel footprint z / f at the views' median
+// depth (f of the sensor grid, not of a super-resolved one), so they follow the data's sampling.
+// Every mesh is cleaned (no NaN vertex, no degenerate or duplicate triangle), consistently oriented and
+// every vertex coloured.
+#include <map>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <pcl/PolygonMesh.h>
 #include <Eigen/Core>
 
 #include "kinect3d_capture/rgbd_frame.h"
+#include "kinect3d_modeling/mesh_repair.h"
+#include "kinect3d_modeling/view_samples.h"
 #include "kinect3d_registration/partial_cloud.h"
 
 namespace kinect3d {
 
+enum class FusionMethod { kPoints, kTsdf };
+enum class MesherMethod { kGp3, kPoisson, kTsdf };
+/// "points", "tsdf" / "gp3", "poisson", "tsdf"; throw InputError naming the value.
+FusionMethod parseFusionMethod(const std::string& name);
+MesherMethod parseMesherMethod(const std::string& name);
+std::string toString(FusionMethod method);
+std::string toString(MesherMethod method);
+
 struct ModelBuilderParameters {
-  /// Fusion voxel, metres: points of overlapping views within one voxel are averaged (position,
-  /// colour, normal). 1 mm keeps the detail of views at 0.8 m (pixel footprint ~1.5 mm).
-  float fusion_voxel = 0.001f;
-  /// MLS (eq. 3.5): neighbourhood radius (metres) and the order of the polynomial g; 0 skips MLS.
-  float mls_radius = 0.006f;
+  FusionMethod fusion = FusionMethod::kPoints;
+  MesherMethod mesher = MesherMethod::kGp3;
+  /// Sensor model, edge removal, incidence limit (the noise model should be the scan's sensor).
+  ViewSamplingParameters sampling;
+  /// Fusion voxel, metres; 0 = voxel_footprints sensor-pixel footprints at the views' median depth.
+  float fusion_voxel = 0.f;
+  float voxel_footprints = 0.75f;
+  /// MLS (eq. 3.5): radius (metres; 0 = mls_footprints footprints) and the polynomial order of g; a
+  /// negative radius skips MLS.
+  float mls_radius = 0.f;
+  float mls_footprints = 4.5f;
   int mls_polynomial_order = 2;
-  /// Greedy projection triangulation: the largest edge length (metres) and the neighbour factor mu
-  /// (an edge may be mu times the local point spacing).
-  float mesh_max_edge = 0.008f;
+  /// Greedy projection triangulation: the largest edge (metres; 0 = 6 voxels) and mu (an edge may be mu
+  /// times the local point spacing).
+  float mesh_max_edge = 0.f;
   double mesh_mu = 2.8;
   int mesh_max_neighbours = 120;
-  /// Statistical outlier removal before MLS (PCL StatisticalOutlierRemoval): neighbours and the
-  /// standard-deviation multiplier; 0 neighbours skips it.
+  /// Holes of the GP3 mesh bounded by at most this many edges are closed (0 keeps them).
+  size_t max_hole_edges = 60;
+  /// Confidence: fused voxels whose summed weight (sum of 1 / sigma^2 of their readings) is below this
+  /// fraction of the median voxel's are dropped (seen by few views, or only at grazing angles); 0 keeps all.
+  float min_confidence = 0.1f;
+  /// Statistical outlier removal before MLS (PCL StatisticalOutlierRemoval); 0 neighbours skips it.
   int outlier_neighbours = 16;
   double outlier_stddev = 2.5;
+  /// TSDF truncation in voxels.
+  float tsdf_truncation_voxels = 4.f;
+  /// Poisson octree depth.
+  int poisson_depth = 9;
+  /// Threads of the parallel steps (sampling, TSDF integration, MLS).
+  int threads = 2;
+  /// Used only for views given as clouds (no frame): the focal length (px) of their sensor.
+  double cloud_focal_px = 525.0;
 };
 
 struct ModelViewInput {
@@ -44,9 +85,13 @@ struct ModelViewInput {
 };
 
 struct BuiltModel {
-  ViewCloud::Ptr fused;     ///< Fused points in `object`.
-  ViewCloud::Ptr smoothed;  ///< After outlier removal and MLS.
-  pcl::PolygonMesh mesh;    ///< Triangles over `smoothed`, vertex colours.
+  ViewCloud::Ptr fused;     ///< Fused points in `object` (voxel averages, or the TSDF surface's vertices).
+  ViewCloud::Ptr smoothed;  ///< The model's points: after outlier removal and MLS (points), or = fused (tsdf).
+  pcl::PolygonMesh mesh;    ///< Triangles with vertex colours and normals.
+  MeshQuality quality;      ///< checkMesh(mesh)
+  float voxel = 0, mls_radius = 0, footprint = 0;  ///< The radii used (metres).
+  size_t removed_edge_pixels = 0;                  ///< Depth-edge / flying / silhouette pixels removed.
+  std::map<std::string, double> milliseconds;      ///< sampling, fusion, mls, meshing
   size_t triangles() const { return mesh.polygons.size(); }
 };
 
@@ -56,7 +101,8 @@ class ModelBuilder {
   explicit ModelBuilder(const ModelBuilderParameters& parameters) : parameters_(parameters) {}
   const ModelBuilderParameters& parameters() const { return parameters_; }
 
-  /// Fuses the views, smooths and meshes. Throws InputError when no view has points.
+  /// Fuses the views, smooths and meshes. Throws InputError when no view has points, or the tsdf fusion or
+  /// mesher is asked for views without frames.
   void compute(const std::vector<ModelViewInput>& views, BuiltModel& model) const;
 
  private:

@@ -1,0 +1,267 @@
+#include "kinect3d_modeling/mesh_repair.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <queue>
+#include <set>
+#include <unordered_map>
+
+#include <pcl/conversions.h>
+
+namespace kinect3d {
+namespace {
+
+uint64_t edgeKey(uint32_t a, uint32_t b) { return (static_cast<uint64_t>(std::min(a, b)) << 32) | std::max(a, b); }
+
+// For each undirected edge: the triangles using it.
+std::unordered_map<uint64_t, std::vector<uint32_t>> edgeFaces(const std::vector<pcl::Vertices>& triangles) {
+  std::unordered_map<uint64_t, std::vector<uint32_t>> faces;
+  faces.reserve(triangles.size() * 2);
+  for (uint32_t f = 0; f < triangles.size(); ++f) {
+    const auto& v = triangles[f].vertices;
+    for (int k = 0; k < 3; ++k) faces[edgeKey(v[k], v[(k + 1) % 3])].push_back(f);
+  }
+  return faces;
+}
+
+// +1 when triangle t traverses a -> b, -1 when b -> a, 0 when it does not contain the edge.
+int direction(const pcl::Vertices& t, uint32_t a, uint32_t b) {
+  for (int k = 0; k < 3; ++k) {
+    if (t.vertices[k] == a && t.vertices[(k + 1) % 3] == b) return 1;
+    if (t.vertices[k] == b && t.vertices[(k + 1) % 3] == a) return -1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+MeshQuality checkMesh(const pcl::PolygonMesh& mesh) {
+  MeshQuality q;
+  pcl::PointCloud<pcl::PointXYZ> xyz;
+  pcl::fromPCLPointCloud2(mesh.cloud, xyz);
+  q.vertices = xyz.size();
+  q.triangles = mesh.polygons.size();
+  for (const auto& p : xyz) q.nan_vertices += !std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z);
+  bool has_rgb = false;
+  for (const auto& f : mesh.cloud.fields) has_rgb = has_rgb || f.name == "rgb" || f.name == "rgba";
+  if (has_rgb) {
+    pcl::PointCloud<pcl::PointXYZRGB> rgb;
+    pcl::fromPCLPointCloud2(mesh.cloud, rgb);
+    for (const auto& p : rgb) q.uncoloured += p.r == 0 && p.g == 0 && p.b == 0;
+  } else {
+    q.uncoloured = q.vertices;
+  }
+  std::set<std::array<uint32_t, 3>> seen;
+  std::vector<pcl::Vertices> kept;
+  for (const auto& t : mesh.polygons) {
+    if (t.vertices.size() != 3 || *std::max_element(t.vertices.begin(), t.vertices.end()) >= xyz.size()) {
+      ++q.degenerate;
+      continue;
+    }
+    const uint32_t a = t.vertices[0], b = t.vertices[1], c = t.vertices[2];
+    const Eigen::Vector3f pa = xyz[a].getVector3fMap(), pb = xyz[b].getVector3fMap(), pc = xyz[c].getVector3fMap();
+    if (a == b || b == c || a == c || !((pb - pa).cross(pc - pa).norm() > 0)) {
+      ++q.degenerate;
+      continue;
+    }
+    std::array<uint32_t, 3> s = {a, b, c};
+    std::sort(s.begin(), s.end());
+    if (!seen.insert(s).second) {
+      ++q.duplicate;
+      continue;
+    }
+    kept.push_back(t);
+  }
+  const auto faces = edgeFaces(kept);
+  q.edges = faces.size();
+  for (const auto& [key, f] : faces) {
+    if (f.size() == 1) ++q.boundary_edges;
+    if (f.size() > 2) ++q.non_manifold_edges;
+    if (f.size() == 2) {
+      const uint32_t a = static_cast<uint32_t>(key >> 32), b = static_cast<uint32_t>(key & 0xffffffffu);
+      if (direction(kept[f[0]], a, b) == direction(kept[f[1]], a, b)) ++q.inconsistent_edges;
+    }
+  }
+  return q;
+}
+
+size_t cleanMesh(ViewCloud& vertices, std::vector<pcl::Vertices>& triangles) {
+  std::set<std::array<uint32_t, 3>> seen;
+  std::vector<pcl::Vertices> kept;
+  kept.reserve(triangles.size());
+  for (const auto& t : triangles) {
+    if (t.vertices.size() != 3) continue;
+    const uint32_t a = t.vertices[0], b = t.vertices[1], c = t.vertices[2];
+    if (a >= vertices.size() || b >= vertices.size() || c >= vertices.size() || a == b || b == c || a == c) continue;
+    const Eigen::Vector3f pa = vertices[a].getVector3fMap(), pb = vertices[b].getVector3fMap(),
+                          pc = vertices[c].getVector3fMap();
+    if (!pa.allFinite() || !pb.allFinite() || !pc.allFinite() || !((pb - pa).cross(pc - pa).norm() > 0)) continue;
+    std::array<uint32_t, 3> s = {a, b, c};
+    std::sort(s.begin(), s.end());
+    if (!seen.insert(s).second) continue;
+    kept.push_back(t);
+  }
+  const size_t dropped = triangles.size() - kept.size();
+  std::vector<int64_t> remap(vertices.size(), -1);
+  ViewCloud used;
+  for (auto& t : kept) {
+    for (auto& v : t.vertices) {
+      if (remap[v] < 0) {
+        remap[v] = static_cast<int64_t>(used.size());
+        used.push_back(vertices[v]);
+      }
+      v = static_cast<uint32_t>(remap[v]);
+    }
+  }
+  used.width = static_cast<uint32_t>(used.size());
+  used.height = 1;
+  vertices.swap(used);
+  triangles.swap(kept);
+  return dropped;
+}
+
+size_t orientMesh(const ViewCloud& vertices, std::vector<pcl::Vertices>& triangles) {
+  const auto faces = edgeFaces(triangles);
+  std::vector<int> component(triangles.size(), -1);
+  size_t flipped = 0;
+  int components = 0;
+  for (uint32_t seed = 0; seed < triangles.size(); ++seed) {
+    if (component[seed] >= 0) continue;
+    std::vector<uint32_t> members;
+    std::queue<uint32_t> queue;
+    queue.push(seed);
+    component[seed] = components;
+    while (!queue.empty()) {
+      const uint32_t f = queue.front();
+      queue.pop();
+      members.push_back(f);
+      const auto& v = triangles[f].vertices;
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t a = v[k], b = v[(k + 1) % 3];
+        const auto& shared = faces.at(edgeKey(a, b));
+        if (shared.size() != 2) continue;  // boundary or non-manifold: do not propagate across
+        const uint32_t g = shared[0] == f ? shared[1] : shared[0];
+        if (component[g] >= 0) continue;
+        // Consistent neighbours traverse the shared edge the other way.
+        if (direction(triangles[g], a, b) == 1) {
+          std::swap(triangles[g].vertices[1], triangles[g].vertices[2]);
+          ++flipped;
+        }
+        component[g] = components;
+        queue.push(g);
+      }
+    }
+    // Turn the component to face its vertex normals (towards the cameras / outwards) on the whole.
+    double agreement = 0;
+    for (uint32_t f : members) {
+      const auto& v = triangles[f].vertices;
+      const Eigen::Vector3f p0 = vertices[v[0]].getVector3fMap();
+      const Eigen::Vector3f n = (vertices[v[1]].getVector3fMap() - p0).cross(vertices[v[2]].getVector3fMap() - p0);
+      const Eigen::Vector3f m = vertices[v[0]].getNormalVector3fMap() + vertices[v[1]].getNormalVector3fMap() +
+                                vertices[v[2]].getNormalVector3fMap();
+      if (n.allFinite() && m.allFinite()) agreement += n.dot(m) > 0 ? 1 : -1;
+    }
+    if (agreement < 0) {
+      for (uint32_t f : members) std::swap(triangles[f].vertices[1], triangles[f].vertices[2]);
+      flipped += members.size();
+    }
+    ++components;
+  }
+  return flipped;
+}
+
+size_t removeSmallComponents(ViewCloud& vertices, std::vector<pcl::Vertices>& triangles, double min_fraction) {
+  std::vector<uint32_t> parent(vertices.size());
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto find = [&parent](uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const auto& t : triangles) {
+    parent[find(t.vertices[1])] = find(t.vertices[0]);
+    parent[find(t.vertices[2])] = find(t.vertices[0]);
+  }
+  std::unordered_map<uint32_t, size_t> size;
+  size_t largest = 0;
+  for (const auto& t : triangles) largest = std::max(largest, ++size[find(t.vertices[0])]);
+  std::vector<pcl::Vertices> kept;
+  for (const auto& t : triangles)
+    if (size[find(t.vertices[0])] >= min_fraction * largest) kept.push_back(t);
+  const size_t dropped = triangles.size() - kept.size();
+  triangles.swap(kept);
+  cleanMesh(vertices, triangles);
+  return dropped;
+}
+
+size_t closeHoles(ViewCloud& vertices, std::vector<pcl::Vertices>& triangles, size_t max_edges) {
+  const auto faces = edgeFaces(triangles);
+  // Boundary half-edges a -> b as their triangle traverses them; a hole loop follows them head to tail.
+  std::unordered_map<uint32_t, std::vector<uint32_t>> next;
+  for (const auto& [key, f] : faces) {
+    if (f.size() != 1) continue;
+    const uint32_t a = static_cast<uint32_t>(key >> 32), b = static_cast<uint32_t>(key & 0xffffffffu);
+    if (direction(triangles[f[0]], a, b) == 1) {
+      next[a].push_back(b);
+    } else {
+      next[b].push_back(a);
+    }
+  }
+  std::set<uint32_t> used;
+  size_t closed = 0;
+  for (const auto& [start, outs] : next) {
+    if (used.count(start) || outs.size() != 1) continue;
+    std::vector<uint32_t> loop = {start};
+    bool simple = true;
+    uint32_t at = outs[0];
+    while (at != start) {
+      const auto it = next.find(at);
+      if (it == next.end() || it->second.size() != 1 || used.count(at) || loop.size() > max_edges ||
+          std::find(loop.begin(), loop.end(), at) != loop.end()) {
+        simple = false;
+        break;
+      }
+      loop.push_back(at);
+      at = it->second[0];
+    }
+    for (uint32_t v : loop) used.insert(v);
+    if (!simple || loop.size() < 3 || loop.size() > max_edges) continue;
+    if (loop.size() == 3) {
+      pcl::Vertices t;
+      t.vertices = {loop[1], loop[0], loop[2]};
+      triangles.push_back(t);
+      ++closed;
+      continue;
+    }
+    Eigen::Vector3f centre = Eigen::Vector3f::Zero(), normal = Eigen::Vector3f::Zero(),
+                    colour = Eigen::Vector3f::Zero();
+    for (uint32_t v : loop) {
+      centre += vertices[v].getVector3fMap();
+      normal += vertices[v].getNormalVector3fMap();
+      colour += Eigen::Vector3f(vertices[v].r, vertices[v].g, vertices[v].b);
+    }
+    ViewPoint c;
+    c.getVector3fMap() = centre / loop.size();
+    if (normal.norm() > 0) normal.normalize();
+    c.normal_x = normal.x(), c.normal_y = normal.y(), c.normal_z = normal.z();
+    colour /= loop.size();
+    c.r = static_cast<uint8_t>(colour.x() + 0.5f), c.g = static_cast<uint8_t>(colour.y() + 0.5f),
+    c.b = static_cast<uint8_t>(colour.z() + 0.5f), c.a = 255;
+    c.curvature = 0;
+    const uint32_t m = static_cast<uint32_t>(vertices.size());
+    vertices.push_back(c);
+    for (size_t k = 0; k < loop.size(); ++k) {
+      pcl::Vertices t;
+      t.vertices = {loop[(k + 1) % loop.size()], loop[k], m};  // b, a, centre: traverses a -> b the other way
+      triangles.push_back(t);
+    }
+    ++closed;
+  }
+  vertices.width = static_cast<uint32_t>(vertices.size());
+  vertices.height = 1;
+  return closed;
+}
+
+}  // namespace kinect3d
