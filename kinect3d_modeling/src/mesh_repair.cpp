@@ -170,6 +170,19 @@ size_t orientMesh(const ViewCloud& vertices, std::vector<pcl::Vertices>& triangl
     }
     ++components;
   }
+  // What a walk cannot make consistent (a fold of a greedy triangulation is not orientable): drop both
+  // triangles of each edge still traversed the same way by them.
+  const auto after = edgeFaces(triangles);
+  std::vector<uint8_t> drop(triangles.size(), 0);
+  for (const auto& [key, f] : after) {
+    if (f.size() != 2) continue;
+    const uint32_t a = static_cast<uint32_t>(key >> 32), b = static_cast<uint32_t>(key & 0xffffffffu);
+    if (direction(triangles[f[0]], a, b) == direction(triangles[f[1]], a, b)) drop[f[0]] = drop[f[1]] = 1;
+  }
+  std::vector<pcl::Vertices> kept;
+  for (size_t f = 0; f < triangles.size(); ++f)
+    if (!drop[f]) kept.push_back(triangles[f]);
+  triangles.swap(kept);
   return flipped;
 }
 

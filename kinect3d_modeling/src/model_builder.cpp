@@ -116,7 +116,12 @@ void finishMesh(ViewCloud& vertices, std::vector<pcl::Vertices>& triangles, size
                 const ViewCloud::ConstPtr& colour_source, bool recolour_all, pcl::PolygonMesh& mesh) {
   cleanMesh(vertices, triangles);
   orientMesh(vertices, triangles);
-  if (max_hole_edges > 0) closeHoles(vertices, triangles, max_hole_edges);
+  if (max_hole_edges > 0) {
+    // Closing may repeat a triangle where a hole is a fold; clean and orient the closed mesh again.
+    closeHoles(vertices, triangles, max_hole_edges);
+    cleanMesh(vertices, triangles);
+    orientMesh(vertices, triangles);
+  }
   colourFromNearest(vertices, colour_source, recolour_all);
   for (ViewPoint& v : vertices) {
     if (v.r == 0 && v.g == 0 && v.b == 0) v.r = v.g = v.b = 1;  // black is a colour, not "no colour"
@@ -330,6 +335,7 @@ void ModelBuilder::compute(const std::vector<ModelViewInput>& inputs, BuiltModel
     pcl::Poisson<ViewPoint> poisson;
     poisson.setDepth(P.poisson_depth);
     poisson.setManifold(true);
+    poisson.setScale(1.5f);  // room around the data, so the closed surface is not cut by the octree's box
     poisson.setOutputPolygons(false);
     poisson.setThreads(std::max(1, P.threads));
     poisson.setInputCloud(model.smoothed);
@@ -377,7 +383,8 @@ void ModelBuilder::compute(const std::vector<ModelViewInput>& inputs, BuiltModel
     }
     for (ViewPoint& v : vertices) v.curvature = 0;
     removeSmallComponents(vertices, triangles, 0.05);
-    finishMesh(vertices, triangles, 0, nullptr, false, model.mesh);
+    // Removing the solver's zero-area triangles leaves slits of a few edges: close those.
+    finishMesh(vertices, triangles, 30, nullptr, false, model.mesh);
   }
   model.quality = checkMesh(model.mesh);
   model.milliseconds["meshing"] = millisecondsSince(start);

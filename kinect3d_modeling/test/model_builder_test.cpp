@@ -6,7 +6,13 @@
 #include <gtest/gtest.h>
 #include <pcl/conversions.h>
 
+#include <filesystem>
+
+#include <pcl/io/ply_io.h>
+
 #include "kinect3d_capture/error.h"
+#include "kinect3d_modeling/mesh_repair.h"
+#include "kinect3d_modeling/model_writer.h"
 
 namespace kinect3d {
 namespace {
@@ -36,7 +42,110 @@ double rmsFromPlane(const ViewCloud& c, float z) {
   return std::sqrt(s / c.size());
 }
 
+// A noisy (sigma) view of the sphere of radius r at the origin from a camera at `eye` looking at it, with a
+// mask and a colour that depends on the side (x > 0 red, else blue); `pose` = view -> object.
+std::shared_ptr<const RGBDFrame> sphereView(const Eigen::Vector3d& eye, double r, double sigma, unsigned seed,
+                                            Eigen::Matrix4d& pose) {
+  const Eigen::Vector3d zc = (-eye).normalized();
+  const Eigen::Vector3d xc = zc.cross(Eigen::Vector3d(0, 1, 0.1)).normalized(), yc = zc.cross(xc);
+  pose.setIdentity();
+  pose.block<3, 1>(0, 0) = xc, pose.block<3, 1>(0, 1) = yc, pose.block<3, 1>(0, 2) = zc, pose.block<3, 1>(0, 3) = eye;
+  auto f = std::make_shared<RGBDFrame>();
+  f->intrinsics = CameraIntrinsics::kinect1();
+  f->intrinsics.width = 160, f->intrinsics.height = 160, f->intrinsics.cx = 79.5, f->intrinsics.cy = 79.5;
+  f->depth = cv::Mat(160, 160, CV_32F, cv::Scalar(std::nanf("")));
+  f->mask = cv::Mat::zeros(160, 160, CV_8U);
+  f->rgb = cv::Mat(160, 160, CV_8UC3, cv::Scalar(0, 255, 0));
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> noise(0.f, static_cast<float>(sigma));
+  const Eigen::Vector3d centre = pose.topLeftCorner<3, 3>().transpose() * (-eye);
+  for (int v = 0; v < 160; ++v) {
+    for (int u = 0; u < 160; ++u) {
+      const Eigen::Vector3d d = Eigen::Vector3d((u - 79.5) / 525.0, (v - 79.5) / 525.0, 1.0).normalized();
+      const double b = d.dot(centre), disc = b * b - (centre.squaredNorm() - r * r);
+      if (disc < 0) continue;
+      const double t = b - std::sqrt(disc);
+      f->depth.at<float>(v, u) = static_cast<float>(t * d.z()) + noise(rng);
+      f->mask.at<uint8_t>(v, u) = 255;
+      const Eigen::Vector3d x = pose.topLeftCorner<3, 3>() * (t * d) + eye;
+      f->rgb.at<cv::Vec3b>(v, u) = x.x() > 0 ? cv::Vec3b(220, 20, 20) : cv::Vec3b(20, 20, 220);
+    }
+  }
+  return f;
+}
+
+std::vector<ModelViewInput> sphereViews(double r) {
+  std::vector<ModelViewInput> views;
+  for (int k = 0; k < 10; ++k) {
+    const double a = 2 * M_PI * k / 10;
+    ModelViewInput in;
+    in.frame = sphereView(Eigen::Vector3d(0.5 * std::sin(a), -0.15, 0.5 * std::cos(a)), r, 0.0015, k, in.pose);
+    views.push_back(in);
+  }
+  return views;
+}
+
 }  // namespace
+
+// Every mesher's model.ply, read back with PCL: no NaN vertex, no degenerate or duplicate triangle,
+// consistent orientation, every vertex coloured, on the sphere; Poisson and TSDF meshes watertight, GP3 with
+// few boundary edges (the cap no view saw is open).
+TEST(ModelBuilder, EachMesherWritesAValidColouredMeshOnTheSurface) {
+  const double r = 0.04;
+  const auto views = sphereViews(r);
+  const std::string dir = (std::filesystem::temp_directory_path() / "kinect3d_model_builder_test").string();
+  for (const std::string mesher : {"gp3", "poisson", "tsdf"}) {
+    ModelBuilderParameters p;
+    p.mesher = parseMesherMethod(mesher);
+    p.fusion = p.mesher == MesherMethod::kTsdf ? FusionMethod::kTsdf : FusionMethod::kPoints;
+    p.fusion_voxel = 0.002f;
+    p.poisson_depth = 7;
+    BuiltModel model;
+    ModelBuilder(p).compute(views, model);
+    writeModel(model, dir, {"ply"});
+    pcl::PolygonMesh mesh;
+    ASSERT_EQ(pcl::io::loadPLYFile(dir + "/model.ply", mesh), 0) << mesher;
+    const MeshQuality q = checkMesh(mesh);
+    EXPECT_GT(q.triangles, 1000u) << mesher;
+    EXPECT_EQ(q.nan_vertices, 0u) << mesher;
+    EXPECT_EQ(q.degenerate, 0u) << mesher;
+    EXPECT_EQ(q.duplicate, 0u) << mesher;
+    EXPECT_EQ(q.inconsistent_edges, 0u) << mesher;
+    EXPECT_EQ(q.uncoloured, 0u) << mesher;
+    if (mesher == "gp3") {
+      EXPECT_LT(q.boundaryFraction(), 0.02) << q.boundary_edges << " of " << q.edges;
+    } else {
+      EXPECT_TRUE(q.watertight()) << mesher << ": " << q.boundary_edges << " boundary, " << q.non_manifold_edges
+                                  << " non-manifold edges";
+    }
+    // On the sphere, facing out, and coloured by side.
+    pcl::PointCloud<pcl::PointXYZRGBNormal> v;
+    pcl::fromPCLPointCloud2(mesh.cloud, v);
+    double sum = 0;
+    size_t outward = 0, colour_ok = 0, n = 0;
+    for (const auto& x : v) {
+      const double e = x.getVector3fMap().cast<double>().norm() - r;
+      sum += e * e;
+      outward += x.getNormalVector3fMap().dot(x.getVector3fMap()) > 0;
+      if (std::abs(x.x) > 0.01f) ++n, colour_ok += (x.x > 0) == (x.r > x.b);
+    }
+    EXPECT_LT(std::sqrt(sum / v.size()), mesher == "gp3" ? 0.001 : 0.003) << mesher;
+    EXPECT_GT(outward, 0.95 * v.size()) << mesher;
+    EXPECT_GT(colour_ok, 0.95 * n) << mesher;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ModelBuilder, TheTsdfMesherNeedsTsdfFusionAndDepthImages) {
+  ModelBuilderParameters p;
+  p.mesher = MesherMethod::kTsdf;
+  BuiltModel model;
+  EXPECT_THROW(ModelBuilder(p).compute(sphereViews(0.04), model), InputError);
+  p.fusion = FusionMethod::kTsdf;
+  std::vector<ModelViewInput> clouds(1);
+  clouds[0].cloud = noisyPlaneView(0.001f, 1);
+  EXPECT_THROW(ModelBuilder(p).compute(clouds, model), InputError);
+}
 
 TEST(ModelBuilder, MlsReducesNoiseAndTheMeshKeepsVertexColours) {
   // Two views of the same plane; the second view's cloud is expressed in a frame shifted 5 cm in x.

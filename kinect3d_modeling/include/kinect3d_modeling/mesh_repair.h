@@ -36,8 +36,8 @@ MeshQuality checkMesh(const pcl::PolygonMesh& mesh);
 /// of an earlier triangle; then drops vertices no triangle uses. Returns the triangles dropped.
 size_t cleanMesh(ViewCloud& vertices, std::vector<pcl::Vertices>& triangles);
 
-/// Orients each connected component consistently, facing its vertex normals on the whole. Returns the
-/// triangles flipped.
+/// Orients each connected component consistently, facing its vertex normals on the whole; the triangles of
+/// an edge that stays inconsistent (a non-orientable fold) are dropped. Returns the triangles flipped.
 size_t orientMesh(const ViewCloud& vertices, std::vector<pcl::Vertices>& triangles);
 
 /// Drops the connected components (over shared vertices) with fewer than `min_fraction` of the largest
