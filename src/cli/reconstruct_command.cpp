@@ -33,7 +33,7 @@ double rotationErrorDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
 
 int runReconstruct(int argc, char** argv) {
   std::string input, out, segmentation, denoise_method, superres_method, target, coarse, fine, formats, reference;
-  std::string sensor = "kinect1", fusion = "points", mesher = "auto", fusion_frames = "registered";
+  std::string sensor = "kinect1", fusion = "points", mesher = "auto", fusion_frames = "denoised";
   ModelBuilderParameters builder;
   bool global_alignment = true;
   int superres_factor = 1, every = 1;
