@@ -17,6 +17,8 @@ find_package(Eigen3 REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d ximgproc)
 find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search features filters registration sample_consensus surface)
 find_package(yaml-cpp REQUIRED)
+find_package(Ceres REQUIRED)  # registration stage: the pose graph
+find_package(OpenMP REQUIRED)  # registration stage: the pose graph's edges in parallel
 find_package(Boost REQUIRED COMPONENTS program_options filesystem)
 find_package(PkgConfig REQUIRED)
 

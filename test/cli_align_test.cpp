@@ -37,18 +37,37 @@ TEST(CliAlign, GlobalAlignmentReducesTheDriftOfARegisteredTurn) {
   ASSERT_EQ(kinect3d_test::runCli("segment " + dir + "/scan --out " + dir + "/seg").status, 0);
   const auto reg = kinect3d_test::runCli("register " + dir + "/seg --out " + dir + "/pairwise.txt");
   ASSERT_EQ(reg.status, 0) << reg.output;
-  const auto align =
-      kinect3d_test::runCli("align " + dir + "/seg --poses " + dir + "/pairwise.txt --out " + dir + "/aligned.txt");
-  ASSERT_EQ(align.status, 0) << align.output;
-  EXPECT_NE(align.output.find("loop 0 <-> 14"), std::string::npos) << align.output;
-
   const auto before = rotationErrors(dir + "/pairwise.txt", dir + "/scan/poses.txt");
-  const auto after = rotationErrors(dir + "/aligned.txt", dir + "/scan/poses.txt");
-  ASSERT_EQ(after.size(), before.size());
-  ASSERT_GE(after.size(), 12u);
-  EXPECT_LT(after.back(), 0.5 * before.back()) << "last view before " << before.back() << " deg";
-  EXPECT_LT(worst(after), worst(before)) << "worst view before " << worst(before) << " deg";
-  EXPECT_LT(worst(after), 1.0);
+  // The default pose graph (turntable motion) and the thesis' SLERP step both close the loop 0 <-> 14.
+  for (const std::string method : {"posegraph", "elch"}) {
+    const auto align = kinect3d_test::runCli("align " + dir + "/seg --poses " + dir + "/pairwise.txt --out " + dir +
+                                             "/aligned_" + method + ".txt --global " + method);
+    ASSERT_EQ(align.status, 0) << align.output;
+    EXPECT_NE(align.output.find("loop 0 <-> 14"), std::string::npos) << align.output;
+    if (method == "posegraph")
+      EXPECT_NE(align.output.find("motion: auto -> turntable"), std::string::npos) << align.output;
+    const auto after = rotationErrors(dir + "/aligned_" + method + ".txt", dir + "/scan/poses.txt");
+    ASSERT_GE(after.size(), before.size()) << method;
+    ASSERT_GE(after.size(), 12u);
+    EXPECT_LT(after.back(), 0.5 * before.back()) << method << ": last view before " << before.back() << " deg";
+    EXPECT_LT(worst(after), worst(before)) << method << ": worst view before " << worst(before) << " deg";
+    EXPECT_LT(worst(after), method == "posegraph" ? 0.5 : 1.0) << method;
+  }
+}
+
+TEST(CliAlign, BadGlobalAlignmentOptionsAreNamed) {
+  const std::string dir = kinect3d_test::scratchDir("cli_align_options");
+  ASSERT_EQ(kinect3d_test::runCli("simulate --object box --views 4 --out " + dir + "/scan").status, 0);
+  const std::string base = "align " + dir + "/scan --poses " + dir + "/scan/poses.txt --out " + dir + "/a.txt ";
+  auto r = kinect3d_test::runCli(base + "--global bundle");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("'bundle' is not one of none, elch, posegraph"), std::string::npos) << r.output;
+  r = kinect3d_test::runCli(base + "--motion wobbly");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("'wobbly' is not one of auto, turntable, free"), std::string::npos) << r.output;
+  r = kinect3d_test::runCli(base + "--motion free --turntable-step-deg 24");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("needs --motion turntable"), std::string::npos) << r.output;
 }
 
 TEST(CliAlign, PosesThatMatchNoViewAreAClearError) {

@@ -116,6 +116,7 @@ void ReconstructionPipeline::addView(const RGBDFrame& input, ViewOutcome& outcom
     outcome.registered = outcome.registration.result.success;
     outcome.status = outcome.registration.result.status;
     outcome.pose = outcome.registration.pose;
+    outcome.pose_status = outcome.registered ? ViewPoseStatus::kRegistered : ViewPoseStatus::kFailed;
     if (parameters_.kept_frame == KeptFrame::kRegistered) {
       outcome.frame = std::make_shared<const RGBDFrame>(cropToObject(frame, parameters_.kept_frame_margin));
     }
@@ -125,13 +126,14 @@ void ReconstructionPipeline::addView(const RGBDFrame& input, ViewOutcome& outcom
   }
   outcomes_.push_back(outcome);
   // The loop edge's SIFT features: registration's own, or (registration without SIFT) extracted here.
+  // Failed views keep theirs too: the pose graph's second chance matches them with their neighbours.
   std::shared_ptr<const SiftFeatures> features = outcome.registration.features;
-  if (outcome.registered && !features && frame.hasColor()) {
+  if (outcome.registration.cloud && !features && frame.hasColor()) {
     auto extracted = std::make_shared<SiftFeatures>();
     SiftFeatureMatcher(parameters_.alignment.sift).extract(frame, *extracted);
     features = extracted;
   }
-  features_.push_back(outcome.registered ? features : nullptr);
+  features_.push_back(outcome.registration.cloud ? features : nullptr);
 }
 
 void ReconstructionPipeline::align(GlobalAlignmentResult& result) {
@@ -150,7 +152,12 @@ void ReconstructionPipeline::align(GlobalAlignmentResult& result) {
     index.push_back(i);
   }
   GlobalAlignment(parameters_.alignment).compute(views, result);
-  for (size_t k = 0; k < index.size(); ++k) outcomes_[index[k]].pose = result.poses[k];
+  for (size_t k = 0; k < index.size(); ++k) {
+    ViewOutcome& o = outcomes_[index[k]];
+    o.pose = result.poses[k];
+    o.pose_status = result.view_status[k];
+    o.pose_message = result.view_message[k];
+  }
 }
 
 }  // namespace kinect3d

@@ -1,12 +1,18 @@
 #include "kinect3d_registration/global_alignment.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include <pcl/common/centroid.h>
 #include <pcl/common/transforms.h>
 #include <Eigen/Geometry>
+
+#include "kinect3d_capture/error.h"
+#include "kinect3d_registration/fpfh_registration.h"
 
 namespace kinect3d {
 
@@ -51,7 +57,7 @@ std::vector<double> GlobalAlignment::loopWeights(const std::vector<Eigen::Matrix
   return w;
 }
 
-void GlobalAlignment::compute(const std::vector<AlignmentView>& views, GlobalAlignmentResult& result) const {
+void GlobalAlignment::computeElch(const std::vector<AlignmentView>& views, GlobalAlignmentResult& result) const {
   const auto t0 = std::chrono::steady_clock::now();
   result = GlobalAlignmentResult();
   const int n = static_cast<int>(views.size());
@@ -170,6 +176,549 @@ void GlobalAlignment::compute(const std::vector<AlignmentView>& views, GlobalAli
          << ", " << result.sift_inliers << " SIFT pairs), correction " << rotationDeg(total) << " deg, "
          << (total * end_centroid - end_centroid).head<3>().norm() * 1000 << " mm at the object in "
          << result.iterations << " rounds" << (result.converged ? "" : " (not converged)");
+  finish(status.str());
+}
+
+GlobalMethod parseGlobalMethod(const std::string& name) {
+  if (name == "none") return GlobalMethod::kNone;
+  if (name == "elch") return GlobalMethod::kElch;
+  if (name == "posegraph") return GlobalMethod::kPoseGraph;
+  throw InputError("global alignment method '" + name + "' is not one of none, elch, posegraph");
+}
+
+MotionModel parseMotionModel(const std::string& name) {
+  if (name == "auto") return MotionModel::kAuto;
+  if (name == "turntable") return MotionModel::kTurntable;
+  if (name == "free") return MotionModel::kFree;
+  throw InputError("motion model '" + name + "' is not one of auto, turntable, free");
+}
+
+std::string toString(GlobalMethod method) {
+  switch (method) {
+    case GlobalMethod::kNone:
+      return "none";
+    case GlobalMethod::kElch:
+      return "elch";
+    case GlobalMethod::kPoseGraph:
+      return "posegraph";
+  }
+  return "?";
+}
+
+std::string toString(MotionModel motion) {
+  switch (motion) {
+    case MotionModel::kAuto:
+      return "auto";
+    case MotionModel::kTurntable:
+      return "turntable";
+    case MotionModel::kFree:
+      return "free";
+  }
+  return "?";
+}
+
+std::string toString(ViewPoseStatus status) {
+  switch (status) {
+    case ViewPoseStatus::kRegistered:
+      return "registered";
+    case ViewPoseStatus::kRecovered:
+      return "recovered";
+    case ViewPoseStatus::kFromStep:
+      return "from step";
+    case ViewPoseStatus::kUndetermined:
+      return "angle undetermined";
+    case ViewPoseStatus::kFailed:
+      return "failed";
+  }
+  return "?";
+}
+
+void GlobalAlignment::compute(const std::vector<AlignmentView>& views, GlobalAlignmentResult& result) const {
+  if (parameters_.method == GlobalMethod::kPoseGraph) return computePoseGraph(views, result);
+  if (parameters_.method == GlobalMethod::kElch) {
+    computeElch(views, result);
+  } else {
+    result = GlobalAlignmentResult();
+    for (const AlignmentView& v : views) result.poses.push_back(v.pose);
+    result.status = "global alignment off (method none): poses left as registered";
+  }
+  for (const AlignmentView& v : views) {
+    const bool ok = v.registered && v.cloud && !v.cloud->empty();
+    result.view_status.push_back(ok ? ViewPoseStatus::kRegistered : ViewPoseStatus::kFailed);
+    result.view_message.push_back(ok ? "" : "failed pairwise registration");
+  }
+}
+
+namespace {
+
+/// One registered pair of the graph, or why it is not one.
+struct PairOutcome {
+  bool ok = false;
+  bool degenerate = false;  ///< Registered, but one motion is left free (Eq. D1 below the minimum).
+  PoseGraphEdge edge;
+  SiftIcpResult icp;
+  int sift_inliers = 0;
+  std::string why;
+};
+
+Eigen::Vector3d cloudCentroid(const ViewCloud& cloud) {
+  Eigen::Vector4d c;
+  pcl::compute3DCentroid(cloud, c);
+  return c.head<3>();
+}
+
+double relativeAngleDeg(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b) { return rotationDeg(a.inverse() * b); }
+
+}  // namespace
+
+void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, GlobalAlignmentResult& result) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  const GlobalAlignmentParameters& P = parameters_;
+  const PoseGraphAlignmentParameters& G = P.posegraph;
+  const int n = static_cast<int>(views.size());
+
+  // The thesis' SLERP distribution is the starting point when it closes the loop.
+  GlobalAlignmentResult elch;
+  computeElch(views, elch);
+  result = GlobalAlignmentResult();
+  result.loop = elch.loop;
+  result.start_view = elch.start_view;
+  result.end_view = elch.end_view;
+  result.sift_inliers = elch.sift_inliers;
+  result.fitness = elch.fitness;
+  result.rmse = elch.rmse;
+  std::vector<Eigen::Matrix4d> poses = elch.aligned ? elch.poses : std::vector<Eigen::Matrix4d>();
+  if (!elch.aligned)
+    for (const AlignmentView& v : views) poses.push_back(v.pose);
+  result.poses = poses;
+  result.view_status.assign(n, ViewPoseStatus::kFailed);
+  result.view_message.assign(n, "failed pairwise registration");
+  auto finish = [&](const std::string& status) {
+    result.poses = poses;
+    result.status = status;
+    result.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  };
+
+  std::vector<char> active(n, 0);
+  std::vector<ViewCloud::Ptr> sampled(n);  // for overlaps: each view's cloud, downsampled, own frame
+  int fixed = -1;
+  for (int i = 0; i < n; ++i) {
+    if (!views[i].cloud || views[i].cloud->empty()) continue;
+    sampled[i].reset(new ViewCloud);
+    voxelDownsample(*views[i].cloud, P.loop.voxel_size, *sampled[i]);
+    if (!views[i].registered) continue;
+    active[i] = 1;
+    result.view_status[i] = ViewPoseStatus::kRegistered;
+    result.view_message[i].clear();
+    if (fixed < 0) fixed = i;
+  }
+  if (fixed < 0) {
+    for (int i = 0; i < n; ++i) result.view_message[i] = "failed pairwise registration; no view of the scan registered";
+    return finish("no registered view: poses left as they were");
+  }
+  // The object's centre: the mean of the registered views' centroids in the object frame.
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  int registered_count = 0;
+  for (int i = 0; i < n; ++i) {
+    if (!active[i]) continue;
+    centre += (poses[i] * cloudCentroid(*views[i].cloud).homogeneous()).head<3>();
+    ++registered_count;
+  }
+  centre /= registered_count;
+
+  // 1. The motion model.
+  TurntableFit fit;
+  std::vector<int> fit_index;
+  {
+    std::vector<Eigen::Matrix4d> registered_poses;
+    for (int i = 0; i < n; ++i)
+      if (active[i]) registered_poses.push_back(poses[i]), fit_index.push_back(i);
+    if (P.motion != MotionModel::kFree) TurntableFitter(G.turntable).compute(registered_poses, centre, fit);
+  }
+  PoseGraphTurntable turntable;
+  turntable.centre = centre;
+  turntable.angles.assign(n, 0.0);
+  turntable.scan_index.resize(n);
+  for (int i = 0; i < n; ++i) turntable.scan_index[i] = static_cast<int>(views[i].view_id);
+  const double step = P.turntable_step_deg * M_PI / 180.0;
+  bool step_axis_only = false;  // the axis came from the object's symmetry, not from registered poses
+  if (P.motion == MotionModel::kFree) {
+    result.motion_reason = "free (as asked)";
+  } else if (fit.valid && (fit.is_turntable || P.motion == MotionModel::kTurntable)) {
+    turntable.enabled = true;
+    turntable.axis = fit.axis;
+    for (size_t k = 0; k < fit_index.size(); ++k) turntable.angles[fit_index[k]] = fit.angles[k];
+    result.motion_reason = (P.motion == MotionModel::kAuto ? "auto -> " : "") + fit.reason;
+  } else if (P.motion == MotionModel::kTurntable && step > 0) {
+    // Too few registered views for an axis (an untextured object): a surface of revolution turns about
+    // its own axis; with a known step that fixes every pose the geometry can tell.
+    TurntableAxis axis;
+    double ratio = 1.0;
+    ViewCloud::Ptr moved(new ViewCloud);
+    pcl::transformPointCloudWithNormals(*views[fixed].cloud, *moved, Eigen::Matrix4f(poses[fixed].cast<float>()));
+    if (symmetryAxis(*moved, axis, 0.1, &ratio)) {
+      turntable.enabled = true;
+      step_axis_only = true;
+      turntable.axis = axis;
+      std::ostringstream why;
+      why << "turntable: " << fit.reason << "; the axis is the object's axis of symmetry (eigenvalue ratio " << ratio
+          << ")";
+      result.motion_reason = why.str();
+    } else {
+      std::ostringstream why;
+      why << "free: " << fit.reason << ", and the object has no axis of symmetry to turn about (eigenvalue ratio "
+          << ratio << ")";
+      result.motion_reason = why.str();
+    }
+  } else {
+    result.motion_reason = std::string(P.motion == MotionModel::kAuto ? "auto -> free: " : "free: ") + fit.reason;
+  }
+  result.motion_used = turntable.enabled ? MotionModel::kTurntable : MotionModel::kFree;
+  if (turntable.enabled && step > 0) {
+    turntable.known_step = true;
+    turntable.step = step;
+  }
+
+  // 2. Edges.
+  SiftIcpParameters icp_parameters = P.icp;
+  icp_parameters.max_source_points = G.max_source_points;
+  const SiftFeatureMatcher matcher(P.sift);
+  const LoopClosureDetector overlap(P.loop);
+  // Registers view i (source) against view j (target) from `initial` (i -> j). `global`: the pair may be
+  // far from `initial` (the loop pair after drift), so SIFT + RANSAC over all matches, or FPFH, give the
+  // start; otherwise matches are guided by `initial`.
+  // allow_degenerate: an edge between two registered views that leaves one motion free (the spin of a
+  // symmetric surface) still fixes the other five; its information loses that motion (below).
+  auto registerPair = [&](int i, int j, const Eigen::Matrix4d& initial, bool global, bool allow_degenerate) {
+    PairOutcome out;
+    std::vector<Eigen::Matrix4d> starts;
+    std::vector<Eigen::Vector3f> fs, ft;
+    std::vector<double> fsigma;
+    const auto& fi = views[i].features;
+    const auto& fj = views[j].features;
+    if (fi && fj && fi->size() > 0 && fj->size() > 0) {
+      FeatureMatches matches;
+      if (global)
+        matcher.match(*fi, *fj, matches);
+      else
+        matcher.matchGuided(*fi, *fj, initial, matches);
+      RigidRansacResult ransac;
+      if (matches.size() >= 3) RigidRansac(P.ransac).compute(matches.source, matches.target, matches.sigma, ransac);
+      if (ransac.success && static_cast<int>(ransac.inliers.size()) >= P.min_sift_inliers) {
+        for (int k : ransac.inliers) {
+          fs.push_back(matches.source[k]);
+          ft.push_back(matches.target[k]);
+          fsigma.push_back(matches.sigma[k]);
+        }
+        out.sift_inliers = static_cast<int>(ransac.inliers.size());
+        starts.push_back(ransac.transform);
+      }
+    }
+    if (starts.empty() || !global) starts.push_back(initial);
+    if (global && out.sift_inliers == 0) {
+      FpfhRegistrationResult fpfh;
+      FpfhRegistration(P.fpfh).compute(*views[i].cloud, *views[j].cloud, fpfh);
+      if (fpfh.success) starts.push_back(fpfh.transform);
+    }
+    SiftIcpParameters ip = icp_parameters;
+    ip.use_feature_term = !fs.empty();
+    SiftIcp icp(ip);
+    icp.setInputSource(views[i].cloud);
+    icp.setInputTarget(views[j].cloud);
+    if (!fs.empty()) icp.setFeaturePairs(fs, ft, fsigma);
+    bool have = false;
+    for (const Eigen::Matrix4d& start : starts) {
+      SiftIcpResult r;
+      icp.compute(start, r);
+      if (!have || r.fitness > out.icp.fitness + 0.02 ||
+          (r.fitness > out.icp.fitness - 0.02 && r.rmse < out.icp.rmse)) {
+        out.icp = r;
+        have = true;
+      }
+    }
+    const SiftIcpResult& r = out.icp;
+    std::ostringstream why;
+    const bool constrained = r.constraint_ratio >= G.min_constraint_ratio || r.feature_inliers >= P.min_sift_inliers;
+    if (r.fitness < P.min_fitness || r.rmse > P.max_rmse) {
+      why << "fitness " << r.fitness << " (min " << P.min_fitness << "), rmse " << r.rmse * 1000 << " mm (max "
+          << P.max_rmse * 1000 << ")";
+    } else if (!constrained && allow_degenerate) {
+      out.ok = true;
+      out.degenerate = true;
+    } else if (!constrained) {
+      why << "constraint " << r.constraint_ratio << " < " << G.min_constraint_ratio << " with " << r.feature_inliers
+          << " SIFT pairs: the angle is undetermined (a symmetric, untextured surface)";
+    } else {
+      out.ok = true;
+    }
+    out.why = why.str();
+    if (!out.ok) return out;
+    out.edge.source = i;
+    out.edge.target = j;
+    out.edge.transform = r.transform;
+    out.edge.centre = r.hessian_centre;
+    const double sigma = std::max(G.min_sigma, r.rmse);
+    out.edge.information = r.hessian * (G.effective_samples / (sigma * sigma));
+    if (out.degenerate) {
+      // Lambda' = Lambda - (Lambda m)(Lambda m)^T / (m^T Lambda m): m (Eq. D1's motion) becomes free, the
+      // rest keeps its information.
+      const Eigen::Matrix<double, 6, 1> m = r.weakest_motion;
+      const Eigen::Matrix<double, 6, 1> lm = out.edge.information * m;
+      const double mlm = m.dot(lm);
+      if (mlm > 0) out.edge.information -= lm * lm.transpose() / mlm;
+    }
+    return out;
+  };
+  // Mutual overlap of two views at the relative pose `source_to_target` (f of Algorithm 3.1 both ways).
+  auto mutualOverlap = [&](int i, int j, const Eigen::Matrix4d& source_to_target) {
+    ViewCloud moved;
+    pcl::transformPointCloudWithNormals(*sampled[i], moved, Eigen::Matrix4f(source_to_target.cast<float>()));
+    return std::min(overlap.overlapFraction(moved, *sampled[j]), overlap.overlapFraction(*sampled[j], moved));
+  };
+
+  std::vector<PoseGraphEdge> edges;
+  std::set<std::pair<int, int>> joined;
+  int rejected_pairs = 0;
+  std::string first_rejection;
+  auto addEdges = [&](const std::vector<std::pair<int, int>>& pairs, bool global, bool loop) {
+    std::vector<PairOutcome> outcomes(pairs.size());
+#pragma omp parallel for schedule(dynamic)
+    for (int k = 0; k < static_cast<int>(pairs.size()); ++k) {
+      const int i = pairs[k].first, j = pairs[k].second;
+      outcomes[k] = registerPair(i, j, poses[j].inverse() * poses[i], global, !loop);
+      if (outcomes[k].ok && loop && mutualOverlap(i, j, outcomes[k].icp.transform) < G.min_loop_overlap) {
+        outcomes[k].ok = false;
+        outcomes[k].why = "mutual overlap below the loop edge's minimum";
+      }
+    }
+    int added = 0;
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      joined.insert(std::minmax(pairs[k].first, pairs[k].second));
+      if (!outcomes[k].ok) {
+        ++rejected_pairs;
+        if (first_rejection.empty())
+          first_rejection = "view " + std::to_string(views[pairs[k].first].view_id) + " against " +
+                            std::to_string(views[pairs[k].second].view_id) + ": " + outcomes[k].why;
+        continue;
+      }
+      outcomes[k].edge.loop = loop;
+      edges.push_back(outcomes[k].edge);
+      ++added;
+    }
+    return added;
+  };
+  PoseGraphSummary summary;
+  // robust = false: least squares. The first solve closes the loop from drifted poses, where the robust
+  // loss would take the (verified) loop edge for the outlier: the chain's bias is in every edge, and a
+  // loss that caps each edge's cost prefers leaving one edge far off to moving every edge a little.
+  auto solve = [&](bool robust) {
+    if (step_axis_only || (edges.empty() && !turntable.enabled)) return;
+    PoseGraphParameters gp = G.graph;
+    if (!robust) gp.loss = RobustLoss::kNone;
+    PoseGraphOptimizer(gp).optimize(poses, active, edges, fixed, turntable.enabled ? &turntable : nullptr, summary);
+  };
+
+  // Chain edges: each registered view against the registered view before it.
+  std::vector<std::pair<int, int>> pairs;
+  for (int i = 0, previous = -1; i < n; ++i) {
+    if (!active[i]) continue;
+    if (previous >= 0) pairs.emplace_back(i, previous);
+    previous = i;
+  }
+  addEdges(pairs, false, false);
+  // The loop edge of Algorithm 3.1, registered from scratch and checked by its geometry.
+  if (result.loop.found && active[result.loop.start] && active[result.loop.end] &&
+      !joined.count(std::minmax(result.loop.start, result.loop.end)))
+    result.loop_edges += addEdges({{result.loop.end, result.loop.start}}, true, true);
+  {
+    const std::vector<Eigen::Matrix4d> before = poses;
+    const PoseGraphTurntable turntable_before = turntable;
+    solve(false);
+    // Drift is spread over many edges; a loop edge that needs one edge bent beyond any registration
+    // error is a wrong loop match (a symmetric object matched round): drop it and solve without.
+    double worst = 0.0;
+    for (const PoseGraphEdge& e : edges)
+      if (!e.loop)
+        worst = std::max(worst, PoseGraphOptimizer::edgeResidual(e, poses[e.source], poses[e.target]).head<3>().norm());
+    if (result.loop_edges > 0 && worst * 180.0 / M_PI > G.max_edge_bend_deg) {
+      std::ostringstream why;
+      why << "loop edge " << result.start_view << " <-> " << result.end_view << " bends an edge by "
+          << worst * 180.0 / M_PI << " deg (max " << G.max_edge_bend_deg << "): a wrong loop match, dropped";
+      result.motion_reason += "; " + why.str();
+      edges.erase(std::remove_if(edges.begin(), edges.end(), [](const PoseGraphEdge& e) { return e.loop; }),
+                  edges.end());
+      result.loop_edges = 0;
+      poses = before;
+      turntable = turntable_before;
+      solve(false);
+    }
+  }
+
+  // Neighbour edges at the corrected poses: the k nearest registered views in turn angle that overlap.
+  pairs.clear();
+  const int min_loop_gap = std::max(2, static_cast<int>(std::ceil(P.loop.min_loop_fraction * n)));
+  for (int i = 0; i < n; ++i) {
+    if (!active[i]) continue;
+    std::vector<std::pair<double, int>> candidates;
+    for (int j = 0; j < n; ++j) {
+      if (j == i || !active[j]) continue;
+      const double angle = relativeAngleDeg(poses[i], poses[j]);
+      if (angle <= G.max_neighbour_angle_deg) candidates.emplace_back(angle, j);
+    }
+    std::sort(candidates.begin(), candidates.end());
+    int taken = 0;
+    for (const auto& [angle, j] : candidates) {
+      if (taken >= G.neighbours) break;
+      if (joined.count(std::minmax(i, j))) {
+        ++taken;
+        continue;
+      }
+      if (mutualOverlap(i, j, poses[j].inverse() * poses[i]) < G.min_neighbour_overlap) continue;
+      pairs.emplace_back(i, j);
+      joined.insert(std::minmax(i, j));
+      ++taken;
+    }
+  }
+  {
+    std::vector<std::pair<int, int>> near, across;
+    for (const auto& pr : pairs) (std::abs(pr.first - pr.second) >= min_loop_gap ? across : near).push_back(pr);
+    addEdges(near, false, false);
+    result.loop_edges += addEdges(across, false, true);
+  }
+  solve(true);
+
+  // 3. Second chance for the views that failed pairwise registration.
+  auto predictedPose = [&](int f) -> Eigen::Matrix4d {
+    int before = -1, after = -1;
+    for (int i = f - 1; i >= 0 && before < 0; --i)
+      if (active[i]) before = i;
+    for (int i = f + 1; i < n && after < 0; ++i)
+      if (active[i]) after = i;
+    if (turntable.enabled) {
+      double angle;
+      if (turntable.known_step)
+        angle = turntable.angles[fixed] + step * (turntable.scan_index[f] - turntable.scan_index[fixed]);
+      else if (before >= 0 && after >= 0)
+        angle = turntable.angles[before] + (turntable.angles[after] - turntable.angles[before]) *
+                                               (turntable.scan_index[f] - turntable.scan_index[before]) /
+                                               std::max(1, turntable.scan_index[after] - turntable.scan_index[before]);
+      else {
+        // Extrapolate with the mean turn per view of the registered views.
+        const int a = before >= 0 ? before : after;
+        double turn = 0.0;
+        int first = -1, last = -1;
+        for (int i = 0; i < n; ++i)
+          if (active[i]) {
+            if (first < 0) first = i;
+            last = i;
+          }
+        if (first >= 0 && last > first)
+          turn = (turntable.angles[last] - turntable.angles[first]) /
+                 std::max(1, turntable.scan_index[last] - turntable.scan_index[first]);
+        angle = turntable.angles[a] + turn * (turntable.scan_index[f] - turntable.scan_index[a]);
+      }
+      turntable.angles[f] = angle;
+      return turntablePose(turntable.axis, angle);
+    }
+    if (before >= 0 && after >= 0) {
+      const double w = static_cast<double>(f - before) / (after - before);
+      return interpolate(poses[after] * poses[before].inverse(), w) * poses[before];
+    }
+    return poses[before >= 0 ? before : after];
+  };
+  std::vector<int> failed;
+  for (int i = 0; i < n; ++i)
+    if (!active[i] && views[i].cloud && !views[i].cloud->empty()) failed.push_back(i);
+  std::vector<std::vector<PairOutcome>> second(failed.size());
+  std::vector<Eigen::Matrix4d> predicted(failed.size());
+  for (size_t k = 0; k < failed.size(); ++k) predicted[k] = predictedPose(failed[k]);
+  if (!step_axis_only) {
+#pragma omp parallel for schedule(dynamic)
+    for (int k = 0; k < static_cast<int>(failed.size()); ++k) {
+      const int f = failed[k];
+      // Its nearest registered views at the predicted pose.
+      std::vector<std::pair<double, int>> near;
+      for (int j = 0; j < n; ++j)
+        if (active[j]) near.emplace_back(relativeAngleDeg(predicted[k], poses[j]), j);
+      std::sort(near.begin(), near.end());
+      for (size_t m = 0; m < near.size() && m < 2; ++m) {
+        if (near[m].first > G.max_neighbour_angle_deg) break;
+        const int j = near[m].second;
+        PairOutcome o = registerPair(f, j, poses[j].inverse() * predicted[k], false, false);
+        if (o.ok && rotationDeg((poses[j].inverse() * predicted[k]).inverse() * o.icp.transform) >
+                        G.max_recovery_deviation_deg) {
+          o.ok = false;
+          o.why = "the registration turned it away from the predicted pose";
+        }
+        second[k].push_back(o);
+      }
+    }
+  }
+  int undetermined = 0, from_step = 0;
+  for (size_t k = 0; k < failed.size(); ++k) {
+    const int f = failed[k];
+    poses[f] = predicted[k];
+    bool joined_graph = false;
+    std::string why = step_axis_only ? "no registered neighbour to register against"
+                                     : "no registered neighbour near its predicted pose";
+    bool angle_undetermined = step_axis_only;
+    for (const PairOutcome& o : second[k]) {
+      if (o.ok) {
+        edges.push_back(o.edge);
+        joined_graph = true;
+      } else {
+        why = o.why;
+        if (o.why.find("undetermined") != std::string::npos) angle_undetermined = true;
+      }
+    }
+    if (joined_graph) {
+      active[f] = 1;
+      result.view_status[f] = ViewPoseStatus::kRecovered;
+      result.view_message[f] = "failed pairwise registration, registered against its neighbours at the predicted pose";
+      ++result.recovered_views;
+    } else if (turntable.known_step) {
+      result.view_status[f] = ViewPoseStatus::kFromStep;
+      result.view_message[f] = "not registered (" + why + "): pose from the known turntable step";
+      ++from_step;
+    } else if (angle_undetermined) {
+      result.view_status[f] = ViewPoseStatus::kUndetermined;
+      result.view_message[f] = "angle undetermined: " + why;
+      ++undetermined;
+    } else {
+      result.view_status[f] = ViewPoseStatus::kFailed;
+      result.view_message[f] = "failed pairwise registration and the second chance: " + why;
+    }
+  }
+  if (result.recovered_views > 0) solve(true);
+  // Views outside the graph follow it: their predicted poses from the solved graph.
+  for (size_t k = 0; k < failed.size(); ++k)
+    if (!active[failed[k]]) poses[failed[k]] = predictedPose(failed[k]);
+
+  result.edges = static_cast<int>(edges.size());
+  for (char o : summary.edge_outlier) result.outlier_edges += o ? 1 : 0;
+  result.axis = turntable.axis;
+  if (turntable.enabled)
+    for (double a : turntable.angles) result.angles_deg.push_back(a * 180.0 / M_PI);
+  result.aligned = summary.solved || step_axis_only;
+  result.converged = summary.solved;
+  result.iterations = summary.iterations;
+  std::ostringstream status;
+  status << "ok: posegraph, " << toString(result.motion_used) << " motion, ";
+  if (result.loop.found)
+    status << "loop " << result.start_view << " <-> " << result.end_view << " (overlap " << result.loop.overlap
+           << "), ";
+  status << result.edges << " edges (" << result.loop_edges << " loop, " << result.outlier_edges
+         << " down-weighted by the robust loss), " << result.recovered_views << " of " << failed.size()
+         << " failed views recovered";
+  if (undetermined) status << ", " << undetermined << " with the angle undetermined";
+  if (from_step) status << ", " << from_step << " placed by the known step";
+  if (rejected_pairs > 0)
+    status << "; " << rejected_pairs << " pairs did not register (first: " << first_rejection << ")";
+  if (!summary.solved && !step_axis_only)
+    status.str("posegraph: the graph was not solved (" +
+               (summary.message.empty() ? std::string("no edge registered") : summary.message) + "); " +
+               std::to_string(rejected_pairs) + " pairs did not register" +
+               (first_rejection.empty() ? "" : " (first: " + first_rejection + ")") + "; poses left as before");
   finish(status.str());
 }
 

@@ -53,6 +53,8 @@ void LoopClosureDetector::detect(const std::vector<ViewCloud::ConstPtr>& clouds,
   }
   const double min_cos = std::cos(parameters_.max_normal_angle_deg * M_PI / 180.0);
   Eigen::MatrixXd f = Eigen::MatrixXd::Zero(n, n);
+  // O(n^2) overlaps (75 views: 2,775 pairs): the rows in parallel (the KD-trees are only read).
+#pragma omp parallel for schedule(dynamic)
   for (int i = 0; i < n; ++i) {
     for (int j = i + 1; j < n; ++j) {
       if (sampled[j]->empty()) continue;

@@ -250,9 +250,13 @@ void SiftIcp::compute(const Eigen::Matrix4d& initial, SiftIcpResult& result) con
     const double wf = c.fx.empty() ? 0.0 : (w > 0 ? w : p.min_feature_weight);
     Eigen::Matrix<double, 6, 6> H;
     Eigen::Matrix<double, 6, 1> g;
+    normalEquations(c, (1.0 - wf) / c.x.size(), c.fx.empty() ? 0.0 : wf, centre, 1.0, H, g);
+    result.hessian = H;
+    result.hessian_centre = centre;
     normalEquations(c, (1.0 - wf) / c.x.size(), c.fx.empty() ? 0.0 : wf, centre, rho, H, g);
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(H);
     const Eigen::Matrix<double, 6, 1> v = eig.eigenvectors().col(0);
+    result.weakest_motion << v.head<3>() / rho, v.tail<3>();
     // E(T) of Eq. D1 with fresh nearest neighbours; SIFT pairs: those kept at the result.
     auto cost = [&](const Eigen::Matrix4d& X) {
       const Eigen::Matrix3d R = X.topLeftCorner<3, 3>();

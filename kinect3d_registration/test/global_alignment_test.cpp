@@ -50,10 +50,33 @@ Scan driftingScan(const std::string& object, double drift_deg, bool with_frames 
   return scan;
 }
 
+GlobalAlignmentParameters elch() {
+  GlobalAlignmentParameters p;
+  p.method = GlobalMethod::kElch;
+  return p;
+}
+
+/// A 15-view scan whose pairwise poses under-estimate the turn by `drift_deg` per view about the
+/// turntable's own axis (the bias of a near-symmetric object), or are exact when drift_deg is 0.
+Scan turntableDriftScan(const std::string& object, double drift_deg, bool with_frames = true) {
+  Scan scan = driftingScan(object, 0.0, with_frames);
+  TurntableFit fit;
+  TurntableFitter().compute(scan.truth, scan.centre, fit);
+  for (size_t i = 0; i < scan.views.size(); ++i)
+    scan.views[i].pose = turntablePose(fit.axis, -drift_deg * M_PI / 180.0 * i) * scan.truth[i];
+  return scan;
+}
+
 double error(const Eigen::Matrix4d& pose, const Scan& scan, int i) {
   double deg, m;
   kinect3d_test::poseError(pose, scan.truth[i], scan.centre, deg, m);
   return deg;
+}
+
+Eigen::Vector3d cloudCentre(const ViewCloud& cloud) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const ViewPoint& p : cloud.points) c += p.getVector3fMap().cast<double>();
+  return c / static_cast<double>(cloud.size());
 }
 
 }  // namespace
@@ -97,7 +120,7 @@ TEST(GlobalAlignment, DriftingTexturedCylinderIsCorrectedByItsLoopClosure) {
   const double before = error(scan.views[14].pose, scan, 14);
   ASSERT_GT(before, 2.5);
   GlobalAlignmentResult result;
-  GlobalAlignment().compute(scan.views, result);
+  GlobalAlignment(elch()).compute(scan.views, result);
   ASSERT_TRUE(result.aligned) << result.status;
   EXPECT_EQ(result.start_view, 0u);
   EXPECT_EQ(result.end_view, 14u);
@@ -114,7 +137,7 @@ TEST(GlobalAlignment, DriftingBoxIsCorrectedWithAndWithoutColour) {
     const Scan scan = driftingScan("box", 0.2, colour);
     const double before = error(scan.views[14].pose, scan, 14);
     GlobalAlignmentResult result;
-    GlobalAlignment().compute(scan.views, result);
+    GlobalAlignment(elch()).compute(scan.views, result);
     ASSERT_TRUE(result.aligned) << result.status;
     EXPECT_EQ(result.sift_inliers > 0, colour) << result.status;
     // Geometry alone (the box's faces, Kinect v1 noise) registers the loop pair less precisely than
@@ -125,7 +148,7 @@ TEST(GlobalAlignment, DriftingBoxIsCorrectedWithAndWithoutColour) {
 }
 
 TEST(GlobalAlignment, ACorrectionTooLargeForDriftLeavesThePosesAndSaysWhy) {
-  GlobalAlignmentParameters p;
+  GlobalAlignmentParameters p = elch();
   p.max_correction_deg = 1.0;  // the drift below closes the loop with ~2.8 degrees
   const Scan scan = driftingScan("box", 0.2, false);
   GlobalAlignmentResult result;
@@ -139,8 +162,84 @@ TEST(GlobalAlignment, NoLoopClosureLeavesThePoses) {
   Scan scan = driftingScan("box", 0.2, false);
   scan.views.resize(8);
   GlobalAlignmentResult result;
-  GlobalAlignment().compute(scan.views, result);
+  GlobalAlignment(elch()).compute(scan.views, result);
   EXPECT_FALSE(result.aligned);
   EXPECT_NE(result.status.find("no loop closure"), std::string::npos) << result.status;
   for (int i = 0; i < 8; ++i) EXPECT_TRUE(result.poses[i].isApprox(scan.views[i].pose));
+}
+
+TEST(GlobalAlignment, PoseGraphClosesADriftTheSlerpStepRefuses) {
+  // 1.5 degrees per view short: 21 degrees at the last view, beyond the SLERP step's 10 degree cap.
+  const Scan scan = turntableDriftScan("cylinder", 1.5);
+  ASSERT_GT(error(scan.views[14].pose, scan, 14), 20.0);
+  GlobalAlignmentResult graph;
+  GlobalAlignment().compute(scan.views, graph);
+  ASSERT_TRUE(graph.aligned) << graph.status;
+  EXPECT_EQ(graph.motion_used, MotionModel::kTurntable) << graph.motion_reason;
+  EXPECT_GE(graph.loop_edges, 1) << graph.status;
+  double worst = 0.0;
+  for (int i = 0; i < 15; ++i) {
+    worst = std::max(worst, error(graph.poses[i], scan, i));
+    EXPECT_EQ(graph.view_status[i], ViewPoseStatus::kRegistered);
+  }
+  EXPECT_LT(worst, 0.5) << graph.status;
+  EXPECT_LT(error(graph.poses[14], scan, 14), 0.3) << graph.status;
+}
+
+TEST(GlobalAlignment, PoseGraphCorrectsADriftingBoxInFreeMotion) {
+  // Drift about a tilted axis (not a turntable's), free motion.
+  const Scan scan = driftingScan("box", 0.3);
+  const double before = error(scan.views[14].pose, scan, 14);
+  GlobalAlignmentParameters p;
+  p.motion = MotionModel::kFree;
+  GlobalAlignmentResult result;
+  GlobalAlignment(p).compute(scan.views, result);
+  ASSERT_TRUE(result.aligned) << result.status;
+  EXPECT_EQ(result.motion_used, MotionModel::kFree);
+  double worst = 0.0;
+  for (int i = 0; i < 15; ++i) worst = std::max(worst, error(result.poses[i], scan, i));
+  EXPECT_LT(worst, 0.25 * before) << result.status;
+  EXPECT_LT(worst, 1.0) << result.status;
+}
+
+TEST(GlobalAlignment, PoseGraphGivesAFailedViewASecondChance) {
+  Scan scan = turntableDriftScan("box", 0.2);
+  // View 6 failed pairwise registration with a pose 20 degrees off.
+  scan.views[6].registered = false;
+  scan.views[6].pose = turntablePose(TurntableAxis{Eigen::Vector3d::UnitY(), scan.centre}, 0.35) * scan.truth[6];
+  GlobalAlignmentResult result;
+  GlobalAlignment().compute(scan.views, result);
+  ASSERT_TRUE(result.aligned) << result.status;
+  EXPECT_EQ(result.view_status[6], ViewPoseStatus::kRecovered) << result.view_message[6];
+  EXPECT_EQ(result.recovered_views, 1);
+  EXPECT_LT(error(result.poses[6], scan, 6), 0.5) << result.status;
+}
+
+TEST(GlobalAlignment, PlainCylinderIsUndeterminedAndPlacedByAKnownStep) {
+  // Nothing registers but view 0: every other view's angle is undetermined, and no pose is reported as
+  // registered; with the known step (24 degrees) the poses come from it, about the object's own axis.
+  Scan scan = driftingScan("plain-cylinder", 0.0, true);
+  for (int i = 1; i < 15; ++i) {
+    scan.views[i].registered = false;
+    scan.views[i].pose = Eigen::Matrix4d::Identity();
+  }
+  GlobalAlignmentParameters p;
+  p.motion = MotionModel::kTurntable;
+  GlobalAlignmentResult result;
+  GlobalAlignment(p).compute(scan.views, result);
+  for (int i = 1; i < 15; ++i)
+    EXPECT_TRUE(result.view_status[i] == ViewPoseStatus::kUndetermined ||
+                result.view_status[i] == ViewPoseStatus::kFailed)
+        << i << ": " << result.view_message[i];
+  p.turntable_step_deg = 24.0;
+  GlobalAlignment(p).compute(scan.views, result);
+  ASSERT_TRUE(result.aligned) << result.status << " / " << result.motion_reason;
+  for (int i = 1; i < 15; ++i) {
+    EXPECT_EQ(result.view_status[i], ViewPoseStatus::kFromStep) << result.view_message[i];
+    // A surface of revolution: right up to the spin about its axis, so compare where the pose puts the
+    // object's centre and its axis (the view's own cloud centroid moved into the object frame).
+    const Eigen::Vector3d c = (scan.truth[i] * cloudCentre(*scan.views[i].cloud).homogeneous()).head<3>();
+    const Eigen::Vector3d e = (result.poses[i] * cloudCentre(*scan.views[i].cloud).homogeneous()).head<3>();
+    EXPECT_LT((c - e).norm(), 0.003) << "view " << i;
+  }
 }

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli/alignment_options.h"
 #include "cli/command.h"
 #include "cli/json_file.h"
 #include "kinect3d_capture/error.h"
@@ -35,7 +36,7 @@ int runReconstruct(int argc, char** argv) {
   std::string input, out, segmentation, denoise_method, superres_method, target, coarse, fine, formats, reference;
   std::string sensor = "kinect1", fusion = "points", mesher = "auto", fusion_frames = "denoised";
   ModelBuilderParameters builder;
-  bool global_alignment = true;
+  AlignmentOptions alignment_options;
   int superres_factor = 1, every = 1;
   size_t max_views = 0;
   po::options_description options("reconstruct options");
@@ -51,8 +52,6 @@ int runReconstruct(int argc, char** argv) {
       "register each view against the model or the previous view")("coarse", po::value(&coarse)->default_value("sift"),
                                                                    "coarse registration: sift, fpfh, none")(
       "fine", po::value(&fine)->default_value("icp-sift"), "fine registration: icp-sift, icp, point-to-plane")(
-      "global-alignment", po::value(&global_alignment)->default_value(true),
-      "loop closure and error distribution (thesis 3.2.3) after pairwise registration: true, false")(
       "views", po::value(&max_views)->default_value(0), "use at most this many views (0 = all)")(
       "every", po::value(&every)->default_value(1), "use every k-th frame of the input")(
       "formats", po::value(&formats)->default_value("ply"), "mesh formats, comma-separated: ply, obj, pcd")(
@@ -83,6 +82,7 @@ int runReconstruct(int argc, char** argv) {
       "reference", po::value(&reference)->default_value(""),
       "reference surface (PLY/OBJ, object frame, metres) to evaluate against; default: the views folder's "
       "reference.ply");
+  alignment_options.add(options);
   po::positional_options_description pos;
   pos.add("input", 1);
   po::variables_map vm;
@@ -109,6 +109,8 @@ int runReconstruct(int argc, char** argv) {
                                     : parseMesherMethod(mesher);
   if (builder.mesher == MesherMethod::kTsdf && builder.fusion != FusionMethod::kTsdf)
     throw InputError("--mesher tsdf meshes the TSDF volume: it needs --fusion tsdf");
+  params.alignment = alignment_options.resolve();
+  const bool global_alignment = params.alignment.method != GlobalMethod::kNone;
 
   std::unique_ptr<FrameSource> source =
       isBagPath(input) ? std::unique_ptr<FrameSource>(std::make_unique<BagFrameSource>(input)) : openFrameFolder(input);
@@ -170,6 +172,11 @@ int runReconstruct(int argc, char** argv) {
     GlobalAlignmentResult alignment;
     pipeline.align(alignment);
     std::printf("global alignment: %s (%.0f ms)\n", alignment.status.c_str(), alignment.milliseconds);
+    if (params.alignment.method == GlobalMethod::kPoseGraph)
+      std::printf("global alignment motion: %s\n", alignment.motion_reason.c_str());
+    for (const ViewOutcome& o : pipeline.outcomes())
+      if (o.pose_status != ViewPoseStatus::kRegistered && !o.pose_message.empty())
+        std::printf("  view %3u: %s\n", o.view_id, o.pose_message.c_str());
     alignment_json = {{"aligned", alignment.aligned},
                       {"status", alignment.status},
                       {"start_view", alignment.start_view},
@@ -179,7 +186,14 @@ int runReconstruct(int argc, char** argv) {
                       {"rounds", alignment.iterations},
                       {"converged", alignment.converged},
                       {"correction_deg", alignment.correction_deg},
-                      {"milliseconds", alignment.milliseconds}};
+                      {"milliseconds", alignment.milliseconds},
+                      {"method", toString(params.alignment.method)},
+                      {"motion", toString(alignment.motion_used)},
+                      {"motion_reason", alignment.motion_reason},
+                      {"edges", alignment.edges},
+                      {"loop_edges", alignment.loop_edges},
+                      {"outlier_edges", alignment.outlier_edges},
+                      {"recovered_views", alignment.recovered_views}};
   }
 
   std::vector<StampedPose> poses;
@@ -188,7 +202,9 @@ int runReconstruct(int argc, char** argv) {
   for (size_t k = 0; k < used_views.size(); ++k) {
     const ViewOutcome& outcome = pipeline.outcomes()[k];
     UsedView& u = used_views[k];
-    if (outcome.registered) {
+    u.json["pose_status"] = toString(outcome.pose_status);
+    if (!outcome.pose_message.empty()) u.json["pose_message"] = outcome.pose_message;
+    if (outcome.inModel()) {
       StampedPose p;
       p.stamp = u.stamp;
       p.pose = Eigen::Isometry3d(outcome.pose);
@@ -210,7 +226,10 @@ int runReconstruct(int argc, char** argv) {
     views_json.push_back(u.json);
   }
   const size_t registered = model_views.size();
-  std::printf("registered %zu of %zu views\n", registered, used);
+  size_t recovered = 0;
+  for (const ViewOutcome& o : pipeline.outcomes()) recovered += o.inModel() && !o.registered ? 1 : 0;
+  std::printf("registered %zu of %zu views (%zu of them by global alignment's second chance or a known step)\n",
+              registered, used, recovered);
   nlohmann::json report = {{"input", source->path()},
                            {"kind", source->kind()},
                            {"options",
@@ -221,16 +240,19 @@ int runReconstruct(int argc, char** argv) {
                              {"target", target},
                              {"coarse", coarse},
                              {"fine", fine},
-                             {"global_alignment", global_alignment},
                              {"sensor", sensor},
                              {"fusion", fusion},
                              {"mesher", toString(builder.mesher)},
                              {"fusion_frames", fusion_frames},
+                             {"global", alignment_options.method},
+                             {"motion", alignment_options.motion},
+                             {"turntable_step_deg", params.alignment.turntable_step_deg},
                              {"every", every}}},
                            {"global_alignment", alignment_json},
                            {"views", views_json},
                            {"views_used", used},
-                           {"views_registered", registered}};
+                           {"views_registered", registered},
+                           {"views_recovered", recovered}};
   writeTumTrajectory((fs::path(out) / "poses.txt").string(), poses, "kinect3d reconstruct: view -> object");
 
   if (registered > 0) {

@@ -47,6 +47,19 @@ class GlobalAlignmentNode {
     pnh_.param("max_rmse", p.max_rmse, p.max_rmse);
     pnh_.param("max_correction_deg", p.max_correction_deg, p.max_correction_deg);
     pnh_.param("max_correction_translation", p.max_correction_translation, p.max_correction_translation);
+    std::string method = kinect3d::toString(p.method), motion = kinect3d::toString(p.motion), loss = "cauchy";
+    pnh_.param("method", method, method);
+    pnh_.param("motion", motion, motion);
+    pnh_.param("turntable_step_deg", p.turntable_step_deg, p.turntable_step_deg);
+    pnh_.param("neighbours", p.posegraph.neighbours, p.posegraph.neighbours);
+    pnh_.param("robust_loss", loss, loss);
+    p.method = kinect3d::parseGlobalMethod(method);
+    p.motion = kinect3d::parseMotionModel(motion);
+    p.posegraph.graph.loss = kinect3d::parseRobustLoss(loss);
+    if (p.turntable_step_deg < 0.0 || p.turntable_step_deg >= 180.0)
+      throw kinect3d::InputError("global_alignment: turntable_step_deg must be in [0, 180)");
+    if (p.turntable_step_deg > 0.0 && p.motion == kinect3d::MotionModel::kAuto)
+      p.motion = kinect3d::MotionModel::kTurntable;
     if (settle_time_ < 0.0) throw kinect3d::InputError("global_alignment: settle_time must be >= 0");
     if (p.max_iterations < 1) throw kinect3d::InputError("global_alignment: max_iterations must be >= 1");
 
@@ -58,12 +71,14 @@ class GlobalAlignmentNode {
     ROS_INFO_STREAM("global_alignment: " << views_sub_.getTopic() << (use_sift_ ? " + " + frames_sub_.getTopic() : "")
                                          << " on " << complete_sub_.getTopic() << " -> " << poses_pub_.getTopic()
                                          << "; settle_time " << settle_time_ << " s, use_sift " << use_sift_
-                                         << ", overlap_distance " << p.loop.overlap_distance << ", min_overlap "
-                                         << p.loop.min_overlap << ", min_loop_fraction " << p.loop.min_loop_fraction
-                                         << ", max_iterations " << p.max_iterations << ", min_fitness " << p.min_fitness
-                                         << ", max_rmse " << p.max_rmse << ", max_correction_deg "
-                                         << p.max_correction_deg << ", max_correction_translation "
-                                         << p.max_correction_translation);
+                                         << ", method " << method << ", motion " << motion << ", turntable_step_deg "
+                                         << p.turntable_step_deg << ", neighbours " << p.posegraph.neighbours
+                                         << ", robust_loss " << loss << ", overlap_distance " << p.loop.overlap_distance
+                                         << ", min_overlap " << p.loop.min_overlap << ", min_loop_fraction "
+                                         << p.loop.min_loop_fraction << ", max_iterations " << p.max_iterations
+                                         << ", min_fitness " << p.min_fitness << ", max_rmse " << p.max_rmse
+                                         << ", max_correction_deg " << p.max_correction_deg
+                                         << ", max_correction_translation " << p.max_correction_translation);
     updater_.setHardwareID("global_alignment");
     updater_.add("global alignment", this, &GlobalAlignmentNode::diagnose);
     timer_ = nh_.createWallTimer(ros::WallDuration(0.5), [this](const ros::WallTimerEvent&) { onTimer(); });
@@ -186,7 +201,20 @@ class GlobalAlignmentNode {
     out.header.stamp = stamps.back();
     out.header.frame_id = "object";
     for (size_t i = 0; i < views.size(); ++i) {
-      if (!views[i].registered) continue;  // a failed view's pose is a guess: it never becomes a frame
+      // A view without a trusted pose (failed, angle undetermined) never becomes a frame; recovered views
+      // and views placed by a known turntable step do.
+      const kinect3d::ViewPoseStatus st =
+          i < result.view_status.size()
+              ? result.view_status[i]
+              : (views[i].registered ? kinect3d::ViewPoseStatus::kRegistered : kinect3d::ViewPoseStatus::kFailed);
+      if (st != kinect3d::ViewPoseStatus::kRegistered && st != kinect3d::ViewPoseStatus::kRecovered &&
+          st != kinect3d::ViewPoseStatus::kFromStep) {
+        if (i < result.view_message.size())
+          ROS_WARN_STREAM("global_alignment: view " << views[i].view_id << ": " << result.view_message[i]);
+        continue;
+      }
+      if (st != kinect3d::ViewPoseStatus::kRegistered)
+        ROS_INFO_STREAM("global_alignment: view " << views[i].view_id << ": " << result.view_message[i]);
       out.view_ids.push_back(views[i].view_id);
       out.poses.push_back(tf2::toMsg(Eigen::Isometry3d(result.poses[i])));
     }

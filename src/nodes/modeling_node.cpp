@@ -107,11 +107,11 @@ class ModelingNode {
   };
 
   void onView(const kinect3d::RegisteredView::ConstPtr& msg) {
-    if (!msg->result.success) return;  // kept by registration, not merged: not part of the model
     std::lock_guard<std::mutex> lock(mutex_);
     if (msg->view_id == 0 && final_) {
       ROS_INFO("modeling: view 0 again: a new scan starts");
       views_.clear();
+      unregistered_.clear();
       final_ = false;
     }
     View v;
@@ -126,6 +126,12 @@ class ModelingNode {
     tf2::fromMsg(msg->pose, pose);
     v.pose = pose.matrix();
     v.stamp = msg->header.stamp.toSec();
+    if (!msg->result.success) {
+      // Kept by registration, not merged: not part of the model unless global alignment's second chance
+      // (or a known turntable step) gives it a pose in the final poses.
+      unregistered_[msg->view_id] = v;
+      return;
+    }
     views_[msg->view_id] = v;
     changed_ = true;
     last_stamp_ = msg->header.stamp;
@@ -138,7 +144,12 @@ class ModelingNode {
     size_t updated = 0;
     for (size_t i = 0; i < msg->view_ids.size() && i < msg->poses.size(); ++i) {
       auto it = views_.find(msg->view_ids[i]);
-      if (it == views_.end()) continue;
+      if (it == views_.end()) {
+        auto pending = unregistered_.find(msg->view_ids[i]);
+        if (pending == unregistered_.end()) continue;
+        it = views_.emplace(pending->first, pending->second).first;  // recovered by global alignment
+        unregistered_.erase(pending);
+      }
       Eigen::Isometry3d pose;
       tf2::fromMsg(msg->poses[i], pose);
       it->second.pose = pose.matrix();
@@ -311,6 +322,7 @@ class ModelingNode {
   std::mutex mutex_;
   std::map<uint32_t, View> views_;
   bool changed_ = false, final_ = false;
+  std::map<uint32_t, View> unregistered_;  ///< Views registration failed, by id, until the final poses.
   ros::Time last_stamp_;
   kinect3d::ModelStatus status_;
 };

@@ -61,6 +61,15 @@ struct ViewOutcome {
   RegisteredViewResult registration;
   /// View -> object after global alignment (align()); the pairwise pose until then.
   Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();
+  /// After align(): what `pose` is (a view that failed pairwise may be recovered or placed by a known
+  /// turntable step); until then kRegistered when registered, kFailed otherwise.
+  ViewPoseStatus pose_status = ViewPoseStatus::kFailed;
+  std::string pose_message;  ///< Why the view is not kRegistered, after align().
+  /// The view goes into the model: registered, recovered, or placed by a known step.
+  bool inModel() const {
+    return pose_status == ViewPoseStatus::kRegistered || pose_status == ViewPoseStatus::kRecovered ||
+           pose_status == ViewPoseStatus::kFromStep;
+  }
   std::map<std::string, double> milliseconds;  ///< per stage
   /// The processed view kept for fusion and colour (ReconstructionPipelineParameters::kept_frame), cropped
   /// to the object's bounding box (mask and valid depth) with the intrinsics shifted; null when none is kept.

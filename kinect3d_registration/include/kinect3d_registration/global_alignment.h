@@ -13,7 +13,24 @@
 // Views after e take the whole correction, views before s none. The process repeats until the
 // correction is below the tolerances (the thesis: "until the convergence is achieved").
 //
-// Safeguards (ours): a loop registration with implausible fitness or RMSE, or a correction larger than
+// That is method `elch` (GlobalMethod::kElch). Method `posegraph` (ours, beyond the thesis; pose_graph.h,
+// turntable_motion.h) uses every overlap and the turntable:
+//   1. the motion model: `auto` fits one turntable axis to the registered poses (Eqs. T2-T3) and takes
+//      `turntable` when they fit it to registration noise, `free` otherwise (a hand-held camera);
+//   2. edges: each registered view against its previous registered view and the loop pair of
+//      Algorithm 3.1, registered with SiftIcp (the loop pair first by SIFT + RANSAC over all matches, or
+//      FPFH, then ICP; checked by its geometry: mutual overlap, ICP fitness and RMSE, the SIFT consensus
+//      or the Eq. D1 constraint, never by the size of its correction), each with the ICP's Gauss-Newton
+//      matrix as information; solved (Eq. G2, robust loss) from the SLERP distribution when that one
+//      succeeds; then each view against its k nearest registered views in turn angle with enough
+//      overlap, and solved again, in turntable mode with every pose tied to one axis (Eq. G3) and, with
+//      a known step, each angle to it (Eq. G4);
+//   3. a second chance: every view that failed pairwise registration is registered against its
+//      registered neighbours at the pose the graph predicts for it, and joins the graph when it now
+//      registers; when its angle stays undetermined it is reported so (ViewPoseStatus::kUndetermined)
+//      or, with a known step, takes its pose from the step (kFromStep).
+//
+// Safeguards (ours, elch): a loop registration with implausible fitness or RMSE, or a correction larger than
 // max_correction_deg (drift of a scan that registered is a few degrees; more means the loop pair was
 // matched wrongly), leaves every pose as it was and says why. Views that failed pairwise registration
 // are not loop vertices; their best-guess poses move with the correction at their place in the scan.
@@ -25,19 +42,72 @@
 #include <Eigen/Core>
 
 #include "kinect3d_capture/rgbd_frame.h"
+#include "kinect3d_registration/fpfh_registration.h"
 #include "kinect3d_registration/loop_closure_detector.h"
 #include "kinect3d_registration/partial_cloud.h"
+#include "kinect3d_registration/pose_graph.h"
 #include "kinect3d_registration/rigid_ransac.h"
 #include "kinect3d_registration/sift_icp.h"
 #include "kinect3d_registration/sift_matcher.h"
 
 namespace kinect3d {
 
+enum class GlobalMethod { kNone, kElch, kPoseGraph };
+enum class MotionModel { kAuto, kTurntable, kFree };
+/// What a view's output pose is.
+enum class ViewPoseStatus {
+  kRegistered,    ///< Registered pairwise; the pose is the global step's.
+  kRecovered,     ///< Failed pairwise, registered by the second chance.
+  kFromStep,      ///< Not registered; pose from the known turntable step (trust it as far as the step).
+  kUndetermined,  ///< Not registered: its angle is undetermined (untextured, symmetric); pose a guess.
+  kFailed,        ///< Not registered; pose a guess.
+};
+/// "none" | "elch" | "posegraph", "auto" | "turntable" | "free"; throw InputError naming the value.
+GlobalMethod parseGlobalMethod(const std::string& name);
+MotionModel parseMotionModel(const std::string& name);
+std::string toString(GlobalMethod method);
+std::string toString(MotionModel motion);
+std::string toString(ViewPoseStatus status);
+
+struct PoseGraphAlignmentParameters {
+  PoseGraphParameters graph;
+  TurntableFitParameters turntable;
+  /// Each registered view gets edges to this many nearest registered views in turn angle ...
+  int neighbours = 4;
+  /// ... that turned at most this much against it and overlap it at least this much (f of Algorithm 3.1).
+  double max_neighbour_angle_deg = 50.0;
+  double min_neighbour_overlap = 0.3;
+  /// An edge's information is its ICP Gauss-Newton matrix times effective_samples / sigma^2, sigma its
+  /// RMSE (at least the sensor's): the surface's errors are correlated (camera-fixed), so its thousand
+  /// pairs count as this many independent ones.
+  double effective_samples = 100.0;
+  double min_sigma = 0.001;
+  /// A loop edge is accepted by its geometry: both ways at least this overlap at the registered pose ...
+  double min_loop_overlap = 0.3;
+  /// ... and at least min_sift_inliers kept SIFT pairs, or the Eq. D1 constraint of an edge.
+  double min_constraint_ratio = 0.01;
+  /// The first solve (least squares, chain and loop edges) may bend no edge by more than this (degrees):
+  /// drift spreads over many edges, a wrong loop match bends a few far.
+  double max_edge_bend_deg = 3.0;
+  /// Edge ICP: source points per iteration (evenly subsampled).
+  int max_source_points = 1000;
+  /// Second chance: the result must stay within this many turntable steps (or degrees in free mode,
+  /// whichever is larger) of the predicted pose.
+  double max_recovery_deviation_deg = 10.0;
+};
+
 struct GlobalAlignmentParameters {
+  GlobalMethod method = GlobalMethod::kPoseGraph;
+  MotionModel motion = MotionModel::kAuto;
+  /// A motorised turntable's known step (degrees per view, unsigned; 0 = unknown).
+  double turntable_step_deg = 0.0;
+  PoseGraphAlignmentParameters posegraph;
   LoopClosureDetectorParameters loop;
   SiftMatcherParameters sift;
   RigidRansacParameters ransac;
   SiftIcpParameters icp;
+  /// posegraph: the loop pair's start when SIFT gives no consensus (an untextured object).
+  FpfhRegistrationParameters fpfh;
   /// Rounds of loop registration and distribution at most.
   int max_iterations = 5;
   /// Converged when a round's correction turns by less than this (degrees) and moves less (m).
@@ -78,6 +148,15 @@ struct GlobalAlignmentResult {
   double fitness = 0.0, rmse = 0.0;
   std::string status;  ///< "ok" or why the poses were left as they were.
   double milliseconds = 0.0;
+  /// One per input view: what its pose is (kRegistered / kFailed for none and elch).
+  std::vector<ViewPoseStatus> view_status;
+  std::vector<std::string> view_message;  ///< Why a view is not kRegistered ("" otherwise).
+  /// posegraph: the motion model used and why, the turntable axis (object frame) and the graph.
+  MotionModel motion_used = MotionModel::kFree;
+  std::string motion_reason;
+  TurntableAxis axis;
+  std::vector<double> angles_deg;  ///< Turntable angle per view (turntable mode).
+  int edges = 0, loop_edges = 0, outlier_edges = 0, recovered_views = 0;
 };
 
 class GlobalAlignment {
@@ -87,6 +166,7 @@ class GlobalAlignment {
   const GlobalAlignmentParameters& parameters() const { return parameters_; }
   void setParameters(const GlobalAlignmentParameters& parameters) { parameters_ = parameters; }
 
+  /// Runs parameters().method on the views (in scanning order; the first is the object frame's view).
   void compute(const std::vector<AlignmentView>& views, GlobalAlignmentResult& result) const;
 
   /// Eq. 3.4's Delta X . w: the rotation slerped from the identity by w, the translation scaled by w.
@@ -96,6 +176,8 @@ class GlobalAlignment {
                                          int start, int end);
 
  private:
+  void computeElch(const std::vector<AlignmentView>& views, GlobalAlignmentResult& result) const;
+  void computePoseGraph(const std::vector<AlignmentView>& views, GlobalAlignmentResult& result) const;
   GlobalAlignmentParameters parameters_;
 };
 

@@ -91,6 +91,15 @@ struct SiftIcpResult {
   std::vector<double> weights;       ///< w_k per iteration (Eq. F2), for inspection.
   std::vector<char> feature_inlier;  ///< Per SIFT pair, kept at the last iteration.
   RejectionGates gates;              ///< Gates of the last iteration.
+  /// The Gauss-Newton matrix of Eq. F1 at the result (the terms' shares as in the last iteration, each
+  /// normalised by its count), for a motion x' = R_w (x - c) + c + v of the moved source about
+  /// c = hessian_centre (target frame), rows and columns (w, v): what the pose graph's edge information
+  /// is made of (pose_graph.h). Zero when fewer than 6 surface pairs were kept.
+  Eigen::Matrix<double, 6, 6> hessian = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Vector3d hessian_centre = Eigen::Vector3d::Zero();
+  /// v of Eq. D1 as a motion (w, v) about hessian_centre, unit length with w scaled by the RMS radius:
+  /// the motion the cost fixes least, the one constraint_ratio measures.
+  Eigen::Matrix<double, 6, 1> weakest_motion = Eigen::Matrix<double, 6, 1>::Zero();
 };
 
 class SiftIcp {

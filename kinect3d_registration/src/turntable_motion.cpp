@@ -1,0 +1,171 @@
+#include "kinect3d_registration/turntable_motion.h"
+
+#include <cmath>
+#include <sstream>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+
+namespace kinect3d {
+
+namespace {
+
+constexpr double kDeg = 180.0 / M_PI;
+
+double rotationAngle(const Eigen::Matrix3d& r) { return Eigen::AngleAxisd(r).angle(); }
+
+}  // namespace
+
+Eigen::Matrix4d turntablePose(const TurntableAxis& axis, double angle) {
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(angle, axis.direction.normalized()).toRotationMatrix();
+  Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
+  t.topLeftCorner<3, 3>() = r;
+  t.topRightCorner<3, 1>() = axis.point - r * axis.point;  // Eq. T1
+  return t;
+}
+
+double twistAngle(const Eigen::Matrix4d& pose, const Eigen::Vector3d& direction) {
+  const Eigen::Quaterniond q(Eigen::Matrix3d(pose.topLeftCorner<3, 3>()));
+  // Swing-twist: the twist about `direction` is the quaternion's projection onto it.
+  const double s = q.vec().dot(direction.normalized());
+  double angle = 2.0 * std::atan2(s, q.w());
+  if (angle > M_PI) angle -= 2.0 * M_PI;
+  if (angle <= -M_PI) angle += 2.0 * M_PI;
+  return angle;
+}
+
+void TurntableFitter::compute(const std::vector<Eigen::Matrix4d>& poses, const Eigen::Vector3d& centre,
+                              TurntableFit& fit) const {
+  fit = TurntableFit();
+  const TurntableFitParameters& p = parameters_;
+  const int n = static_cast<int>(poses.size());
+  std::ostringstream why;
+  if (n < p.min_views) {
+    why << n << " poses (at least " << p.min_views << " are needed for a turntable axis)";
+    fit.reason = why.str();
+    return;
+  }
+  // Eq. T2.
+  Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+  double largest_turn = 0.0;
+  for (const Eigen::Matrix4d& t : poses) {
+    const Eigen::Matrix3d d = t.topLeftCorner<3, 3>() - Eigen::Matrix3d::Identity();
+    m += d.transpose() * d;
+    largest_turn = std::max(largest_turn, rotationAngle(t.topLeftCorner<3, 3>()));
+  }
+  if (largest_turn * kDeg < p.min_turn_deg) {
+    why << "the poses turn by " << largest_turn * kDeg << " deg at most (at least " << p.min_turn_deg
+        << " are needed for a turntable axis)";
+    fit.reason = why.str();
+    return;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(m);
+  Eigen::Vector3d a = eig.eigenvectors().col(0).normalized();
+
+  // Angles, unwrapped along the scan; the axis signed so that the scan turns positively about it.
+  auto anglesAbout = [&](const Eigen::Vector3d& dir) {
+    std::vector<double> angles(n);
+    for (int i = 0; i < n; ++i) {
+      angles[i] = twistAngle(poses[i], dir);
+      if (i > 0) {
+        while (angles[i] - angles[i - 1] > M_PI) angles[i] -= 2.0 * M_PI;
+        while (angles[i] - angles[i - 1] <= -M_PI) angles[i] += 2.0 * M_PI;
+      }
+    }
+    return angles;
+  };
+  std::vector<double> angles = anglesAbout(a);
+  if (angles.back() - angles.front() < 0) {
+    a = -a;
+    angles = anglesAbout(a);
+  }
+
+  // Eq. T3 with the gauge row a.p = a.c.
+  Eigen::Matrix3d ata = a * a.transpose();
+  Eigen::Vector3d atb = a * a.dot(centre);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Matrix3d r = Eigen::AngleAxisd(angles[i], a).toRotationMatrix();
+    const Eigen::Matrix3d d = Eigen::Matrix3d::Identity() - r;
+    ata += d.transpose() * d;
+    atb += d.transpose() * poses[i].topRightCorner<3, 1>();
+  }
+  fit.axis.direction = a;
+  fit.axis.point = ata.ldlt().solve(atb);
+  fit.angles = angles;
+  fit.valid = true;
+
+  double r2 = 0.0, t2 = 0.0;
+  const Eigen::Vector4d c(centre.x(), centre.y(), centre.z(), 1.0);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Matrix4d model = turntablePose(fit.axis, angles[i]);
+    const double dr = rotationAngle(model.topLeftCorner<3, 3>().transpose() * poses[i].topLeftCorner<3, 3>()) * kDeg;
+    const double dt = (poses[i] * c - model * c).head<3>().norm();
+    r2 += dr * dr;
+    t2 += dt * dt;
+    fit.max_rotation_deg = std::max(fit.max_rotation_deg, dr);
+    fit.max_translation = std::max(fit.max_translation, dt);
+  }
+  fit.rotation_rms_deg = std::sqrt(r2 / n);
+  fit.translation_rms = std::sqrt(t2 / n);
+  fit.is_turntable = fit.rotation_rms_deg <= p.max_rotation_rms_deg && fit.translation_rms <= p.max_translation_rms;
+  why << (fit.is_turntable ? "turntable" : "not a turntable") << ": " << n << " poses turning "
+      << (angles.back() - angles.front()) * kDeg << " deg fit one axis to " << fit.rotation_rms_deg << " deg, "
+      << fit.translation_rms * 1000 << " mm RMS (max " << p.max_rotation_rms_deg << " deg, "
+      << p.max_translation_rms * 1000 << " mm)";
+  fit.reason = why.str();
+}
+
+bool symmetryAxis(const ViewCloud& cloud, TurntableAxis& axis, double max_ratio, double* ratio) {
+  if (ratio) *ratio = 1.0;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  size_t count = 0;
+  for (const ViewPoint& pt : cloud.points) {
+    if (!std::isfinite(pt.x) || !std::isfinite(pt.normal_x)) continue;
+    c += pt.getVector3fMap().cast<double>();
+    ++count;
+  }
+  if (count < 50) return false;
+  c /= static_cast<double>(count);
+  double rho2 = 0.0;
+  for (const ViewPoint& pt : cloud.points)
+    if (std::isfinite(pt.x) && std::isfinite(pt.normal_x))
+      rho2 += (pt.getVector3fMap().cast<double>() - c).squaredNorm();
+  const double rho = std::max(1e-3, std::sqrt(rho2 / count));
+  Eigen::Matrix<double, 6, 6> h = Eigen::Matrix<double, 6, 6>::Zero();
+  for (const ViewPoint& pt : cloud.points) {
+    if (!std::isfinite(pt.x) || !std::isfinite(pt.normal_x)) continue;
+    const Eigen::Vector3d x = pt.getVector3fMap().cast<double>(), nrm = pt.getNormalVector3fMap().cast<double>();
+    Eigen::Matrix<double, 6, 1> j;
+    j.head<3>() = (x - c).cross(nrm) / rho;  // rotation scaled by rho: both halves in metres
+    j.tail<3>() = nrm;
+    h.noalias() += j * j.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(h);
+  // The null space: the smallest eigenvalues before the first large gap (a cylinder also slides along
+  // its axis, a sphere turns about any axis through its centre).
+  const Eigen::Matrix<double, 6, 1> lambda = eig.eigenvalues().cwiseMax(0.0);
+  // The largest d with a gap lambda_(d-1) / lambda_d below max_ratio: the null space of a cylinder is its
+  // slide (exactly free) and its spin (free but for the normals' noise), both below the gap.
+  int d = 0;
+  double r = 1.0;
+  for (int k = 1; k <= 3; ++k) {
+    const double gap = lambda(k - 1) / std::max(1e-15, lambda(k));
+    if (gap < max_ratio) r = gap, d = k;
+    if (d == 0) r = std::min(r, gap);
+  }
+  if (ratio) *ratio = r;
+  if (d == 0) return false;  // every motion is constrained
+  // The null motion that turns most: the unit combination of the null vectors with the largest rotation.
+  const Eigen::MatrixXd null = eig.eigenvectors().leftCols(d);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> turn(null.topRows(3).transpose() * null.topRows(3));
+  const Eigen::Matrix<double, 6, 1> v = null * turn.eigenvectors().col(d - 1);
+  // A turn about an axis at distance e from the centroid is (rho w, e w): its rotation half is small only
+  // when the axis is far outside the object; a slide along a plane or an extrusion has none.
+  if (v.head<3>().norm() < 0.3) return false;
+  const Eigen::Vector3d w = v.head<3>() / rho, t = v.tail<3>();
+  axis.direction = w.normalized();
+  axis.point = c + w.cross(t) / w.squaredNorm();
+  return true;
+}
+
+}  // namespace kinect3d

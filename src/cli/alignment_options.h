@@ -1,0 +1,58 @@
+#pragma once
+// Options of the global alignment stage shared by `kinect3d align`, `kinect3d reconstruct` and
+// `kinect3d bench alignment`, named like the global_alignment node's parameters
+// (launch/config/global_alignment.yaml).
+#include <string>
+
+#include "cli/command.h"
+#include "kinect3d_capture/error.h"
+#include "kinect3d_registration/global_alignment.h"
+
+namespace kinect3d::cli {
+
+struct AlignmentOptions {
+  std::string method = toString(GlobalAlignmentParameters{}.method);
+  std::string motion = toString(GlobalAlignmentParameters{}.motion);
+  std::string robust_loss = "cauchy";
+  GlobalAlignmentParameters parameters;
+
+  void add(po::options_description& options) {
+    auto& p = parameters;
+    options.add_options()                                                                                   //
+        ("global", po::value(&method)->default_value(method), "global alignment: posegraph | elch | none")  //
+        ("motion", po::value(&motion)->default_value(motion),
+         "posegraph motion model: auto (turntable when the poses fit one axis) | turntable | free")  //
+        ("turntable-step-deg", po::value(&p.turntable_step_deg)->default_value(p.turntable_step_deg),
+         "known turntable step per view (deg, a motorised turntable; 0 = unknown)")  //
+        ("neighbours", po::value(&p.posegraph.neighbours)->default_value(p.posegraph.neighbours),
+         "posegraph: edges to this many nearest views in turn angle")  //
+        ("robust-loss", po::value(&robust_loss)->default_value(robust_loss),
+         "posegraph edge loss: cauchy | huber | none")  //
+        ("overlap-distance", po::value(&p.loop.overlap_distance)->default_value(p.loop.overlap_distance),
+         "m: a point overlaps a view with a point this close")  //
+        ("min-overlap", po::value(&p.loop.min_overlap)->default_value(p.loop.min_overlap),
+         "threshold of Algorithm 3.1")  //
+        ("min-loop-fraction", po::value(&p.loop.min_loop_fraction)->default_value(p.loop.min_loop_fraction),
+         "the loop pair spans at least this fraction of the views")  //
+        ("max-iterations", po::value(&p.max_iterations)->default_value(p.max_iterations),
+         "elch: rounds of loop registration and distribution")  //
+        ("max-correction-deg", po::value(&p.max_correction_deg)->default_value(p.max_correction_deg),
+         "elch: a larger loop correction is a wrong loop match: poses kept");
+  }
+
+  /// Fills the enum fields from the strings; throws InputError naming a bad value.
+  GlobalAlignmentParameters resolve() const {
+    GlobalAlignmentParameters p = parameters;
+    p.method = parseGlobalMethod(method);
+    p.motion = parseMotionModel(motion);
+    p.posegraph.graph.loss = parseRobustLoss(robust_loss);
+    if (p.turntable_step_deg < 0.0 || p.turntable_step_deg >= 180.0)
+      throw InputError("--turntable-step-deg " + std::to_string(p.turntable_step_deg) + " is not in [0, 180)");
+    if (p.turntable_step_deg > 0.0 && p.motion == MotionModel::kFree)
+      throw InputError("--turntable-step-deg needs --motion turntable or auto, not free");
+    if (p.turntable_step_deg > 0.0 && p.motion == MotionModel::kAuto) p.motion = MotionModel::kTurntable;
+    return p;
+  }
+};
+
+}  // namespace kinect3d::cli
