@@ -134,7 +134,8 @@ TEST(ReplayPipeline, EveryViewIsRegisteredNearTheGroundTruthAndOnTf) {
   // Global alignment closed the loop of the full turn; every aligned pose is near the truth in absolute
   // terms now (pairwise drift removed), and the view frames on /tf_static carry the aligned poses.
   ASSERT_TRUE(aligned) << "no final poses on alignment/poses";
-  EXPECT_EQ(static_cast<int>(aligned->view_ids.size()), registered);
+  // Every registered view, and those the pose graph's second chance recovered.
+  EXPECT_GE(static_cast<int>(aligned->view_ids.size()), registered);
   ASSERT_EQ(aligned->loop_closures.size(), 1u) << "no loop closure detected";
   EXPECT_GE(aligned->loop_closures[0].end - aligned->loop_closures[0].start, static_cast<uint32_t>(views / 2));
   for (size_t i = 0; i < aligned->view_ids.size(); ++i) {
@@ -142,7 +143,8 @@ TEST(ReplayPipeline, EveryViewIsRegisteredNearTheGroundTruthAndOnTf) {
     tf2::fromMsg(aligned->poses[i], pose);
     const Eigen::Isometry3d expected = *truth.groundTruth(aligned->view_ids[i]);
     const double angle = Eigen::AngleAxisd(expected.rotation().transpose() * pose.rotation()).angle() * 180.0 / M_PI;
-    EXPECT_LT(angle, 1.5) << "view " << aligned->view_ids[i] << " after global alignment, rotation error (deg)";
+    // Issue 11's bound for textured objects (the pose graph with the turntable model).
+    EXPECT_LT(angle, 0.5) << "view " << aligned->view_ids[i] << " after global alignment, rotation error (deg)";
   }
   const std::string aligned_last = "kinect3d_view_" + std::to_string(aligned->view_ids.back());
   Eigen::Isometry3d on_tf = Eigen::Isometry3d::Identity(), final_pose;

@@ -277,6 +277,12 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
   const PoseGraphAlignmentParameters& G = P.posegraph;
   const int n = static_cast<int>(views.size());
 
+  auto mark = t0;
+  auto phase = [&](const std::string& name) {
+    const auto now = std::chrono::steady_clock::now();
+    result.phase_milliseconds[name] += std::chrono::duration<double, std::milli>(now - mark).count();
+    mark = now;
+  };
   // The thesis' SLERP distribution is the starting point when it closes the loop.
   GlobalAlignmentResult elch;
   computeElch(views, elch);
@@ -291,6 +297,7 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
   if (!elch.aligned)
     for (const AlignmentView& v : views) poses.push_back(v.pose);
   result.poses = poses;
+  phase("elch");
   result.view_status.assign(n, ViewPoseStatus::kFailed);
   result.view_message.assign(n, "failed pairwise registration");
   auto finish = [&](const std::string& status) {
@@ -525,11 +532,14 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
     if (previous >= 0) pairs.emplace_back(i, previous);
     previous = i;
   }
+  phase("setup");
   addEdges(pairs, false, false);
+  phase("chain edges");
   // The loop edge of Algorithm 3.1, registered from scratch and checked by its geometry.
   if (result.loop.found && active[result.loop.start] && active[result.loop.end] &&
       !joined.count(std::minmax(result.loop.start, result.loop.end)))
     result.loop_edges += addEdges({{result.loop.end, result.loop.start}}, true, true);
+  phase("loop edge");
   {
     const std::vector<Eigen::Matrix4d> before = poses;
     const PoseGraphTurntable turntable_before = turntable;
@@ -579,13 +589,16 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
       ++taken;
     }
   }
+  phase("first solve, neighbour search");
   {
     std::vector<std::pair<int, int>> near, across;
     for (const auto& pr : pairs) (std::abs(pr.first - pr.second) >= min_loop_gap ? across : near).push_back(pr);
     addEdges(near, false, false);
     result.loop_edges += addEdges(across, false, true);
   }
+  phase("neighbour edges");
   solve(true);
+  phase("robust solve");
 
   // 3. Second chance for the views that failed pairwise registration.
   auto predictedPose = [&](int f) -> Eigen::Matrix4d {
@@ -689,7 +702,9 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
       result.view_message[f] = "failed pairwise registration and the second chance: " + why;
     }
   }
+  phase("second chance");
   if (result.recovered_views > 0) solve(true);
+  phase("robust solve");
   // Views outside the graph follow it: their predicted poses from the solved graph.
   for (size_t k = 0; k < failed.size(); ++k)
     if (!active[failed[k]]) poses[failed[k]] = predictedPose(failed[k]);

@@ -81,7 +81,12 @@ int runAlign(int argc, char** argv) {
   GlobalAlignmentResult result;
   GlobalAlignment(p).compute(views, result);
   std::printf("%s (%zu views, %.0f ms)\n", result.status.c_str(), views.size(), result.milliseconds);
-  if (p.method == GlobalMethod::kPoseGraph) std::printf("motion: %s\n", result.motion_reason.c_str());
+  if (p.method == GlobalMethod::kPoseGraph) {
+    std::printf("motion: %s\n", result.motion_reason.c_str());
+    std::printf("phases (ms):");
+    for (const auto& [name, ms] : result.phase_milliseconds) std::printf(" %s %.0f,", name.c_str(), ms);
+    std::printf("\n");
+  }
   nlohmann::json views_json = nlohmann::json::array();
   for (size_t k = 0; k < views.size(); ++k) {
     if (result.view_status[k] != ViewPoseStatus::kRegistered)

@@ -35,6 +35,7 @@
 // matched wrongly), leaves every pose as it was and says why. Views that failed pairwise registration
 // are not loop vertices; their best-guess poses move with the correction at their place in the scan.
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -157,6 +158,8 @@ struct GlobalAlignmentResult {
   TurntableAxis axis;
   std::vector<double> angles_deg;  ///< Turntable angle per view (turntable mode).
   int edges = 0, loop_edges = 0, outlier_edges = 0, recovered_views = 0;
+  /// posegraph: wall milliseconds of each phase (loop detection, edges, solves, second chance).
+  std::map<std::string, double> phase_milliseconds;
 };
 
 class GlobalAlignment {
