@@ -113,6 +113,12 @@ TurntableSimulator::TurntableSimulator(const TriangleMesh& object, const Turntab
   object_.bounds(&lo, &hi);
   const Eigen::Vector3f shift(-(lo.x() + hi.x()) / 2, -(lo.y() + hi.y()) / 2, -lo.z());
   for (auto& v : object_.vertices) v += shift;
+  if (params_.plain) {
+    object_.vertex_colors.clear();
+    object_.texture.release();
+    object_.corner_uvs.clear();
+    object_.plain = true;
+  }
   applyProceduralTexture(&object_, 1);  // the seed varies the noise, not the object's look
 
   float footprint = 0.0f;

@@ -324,6 +324,54 @@ TEST(TurntableSimulator, BuiltinObjects_PrintsAreNotGreen_PlainCylinderHasNoText
   EXPECT_THROW(kinect3d::makeBuiltinObject("teapot"), kinect3d::InputError);
 }
 
+/// SIFT keypoints inside the object (the mask eroded, so the outline does not count).
+size_t objectKeypoints(const kinect3d::SimulatedView& view) {
+  cv::Mat interior;
+  cv::erode(view.gt_mask, interior, cv::Mat(), cv::Point(-1, -1), 4);
+  std::vector<cv::KeyPoint> keypoints;
+  cv::SIFT::create()->detect(view.frame.rgb, keypoints, interior);
+  return keypoints.size();
+}
+
+TEST(TurntableSimulator, PlainRendersAnyObjectUntexturedWithTheSameGeometry) {
+  // A textured built-in (its own print) and a colourless mesh (which would get the procedural print).
+  TriangleMesh colourless = kinect3d::makeBiscuitBox();
+  colourless.texture.release();
+  colourless.corner_uvs.clear();
+  for (const TriangleMesh& mesh : {kinect3d::makeBiscuitBox(), colourless}) {
+    auto params = paramsFor(DepthSensorType::kIdeal, 8);
+    const TurntableSimulator textured(mesh, params);
+    params.plain = true;
+    const TurntableSimulator plain(mesh, params);
+    EXPECT_TRUE(textured.referenceMesh().hasTexture());
+    EXPECT_FALSE(plain.referenceMesh().hasTexture());
+    EXPECT_FALSE(plain.referenceMesh().hasVertexColors());
+    for (size_t i : {0u, 3u}) {
+      const auto a = textured.renderView(i), b = plain.renderView(i);
+      // Plain leaves SIFT only the few corners where the box's differently shaded faces meet.
+      const size_t textured_keypoints = objectKeypoints(a), plain_keypoints = objectKeypoints(b);
+      EXPECT_GT(textured_keypoints, 40u) << "view " << i;
+      EXPECT_LT(plain_keypoints, 20u) << "view " << i;
+      EXPECT_LT(plain_keypoints * 5, textured_keypoints) << "view " << i;
+      std::cout << "view " << i << ": " << textured_keypoints << " SIFT keypoints textured, " << plain_keypoints
+                << " plain\n";
+      // Same surface, same poses: identical masks and depth.
+      EXPECT_EQ(cv::countNonZero(a.gt_mask != b.gt_mask), 0) << "view " << i;
+      EXPECT_EQ(cv::norm(a.frame.depth, b.frame.depth, cv::NORM_INF), 0.0) << "view " << i;
+      EXPECT_TRUE(a.pose.isApprox(b.pose));
+      // One colour: within the mask the chromaticity barely varies (only the shading changes brightness).
+      cv::Mat rgb;
+      b.frame.rgb.convertTo(rgb, CV_32FC3);
+      std::vector<cv::Mat> ch;
+      cv::split(rgb, ch);
+      const cv::Mat sum = ch[0] + ch[1] + ch[2] + 1.0f;
+      cv::Scalar mean, stddev;
+      cv::meanStdDev(ch[0] / sum, mean, stddev, b.gt_mask);
+      EXPECT_LT(stddev[0], 0.02) << "view " << i;
+    }
+  }
+}
+
 TEST(TurntableSimulator, SharedMeshesLoadAndRender) {
   KINECT3D_REQUIRE_SHARED_DATA("meshes/bun_zipper.ply");
   const TriangleMesh bunny = kinect3d::loadMesh(kinect3d_test::sharedData("meshes/bun_zipper.ply"));

@@ -32,13 +32,15 @@ int runSimulate(int argc, char** argv) {
                                              "turntable direction seen from above: cw or ccw")(
       "sensor", po::value(&sensor)->default_value(sensor), "depth sensor model: kinect1, kinect2 or ideal")(
       "seed", po::value(&params.seed)->default_value(params.seed), "noise seed (same seed, same images)")(
+      "plain", po::bool_switch(&params.plain),
+      "render the object untextured, in one colour (no print, no vertex colours)")(
       "bag", po::value(&bag_path), "also write a rosbag with the driver topics and /tf_static");
   po::positional_options_description positionals;
   po::variables_map vm;
   if (!parseOptions(argc, argv,
                     "simulate --out DIR [--object NAME | --mesh FILE --scale S --up AXIS] [--views N] "
                     "[--distance M] [--elevation DEG] [--start-angle DEG] [--direction cw|ccw] "
-                    "[--sensor kinect1|kinect2|ideal] [--seed S] [--bag FILE]",
+                    "[--sensor kinect1|kinect2|ideal] [--seed S] [--plain] [--bag FILE]",
                     options, positionals, &vm)) {
     return 0;
   }
@@ -50,7 +52,7 @@ int runSimulate(int argc, char** argv) {
 
   const auto start = std::chrono::steady_clock::now();
   const TriangleMesh mesh = mesh_path.empty() ? makeBuiltinObject(object) : loadMesh(mesh_path, scale);
-  const std::string what = mesh_path.empty() ? "built-in " + object : mesh_path;
+  const std::string what = (mesh_path.empty() ? "built-in " + object : mesh_path) + (params.plain ? ", plain" : "");
   const TurntableSimulator simulator(mesh, params);
 
   std::unique_ptr<DriverBagWriter> bag;

@@ -10,6 +10,7 @@
 //
 // Colour: a mesh's own vertex colours or texture when it has them; otherwise the procedural print of
 // builtin_objects.h box-mapped onto it (applyProceduralTexture), so SIFT has something to match.
+// With `plain`, any object is rendered untextured instead: its one uniform colour, nothing for SIFT.
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -40,6 +41,10 @@ struct TurntableSimulatorParams {
   double screen_distance = 0.45;   ///< Green screen behind the turntable axis (m).
   double first_stamp = 1.0;        ///< Stamp of view 0 (s); views follow every stamp_step seconds.
   double stamp_step = 1.0;
+  /// Render the object untextured: its vertex colours and texture are dropped and no procedural print
+  /// is painted, so it shows only its uniform colour under the lamp's shading (what a plain, unprinted
+  /// object gives; the same geometry as the textured scan).
+  bool plain = false;
   DepthSensorParams sensor_params;
   RenderOptions render_options;
 };
