@@ -30,12 +30,10 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/bench.h"
+#include "cli/bench_turntable.h"
 #include "cli/json_file.h"
 #include "cli/registration_options.h"
-#include "kinect3d_capture/builtin_objects.h"
 #include "kinect3d_capture/error.h"
-#include "kinect3d_capture/triangle_mesh.h"
-#include "kinect3d_capture/turntable_simulator.h"
 #include "kinect3d_registration/incremental_registration.h"
 #ifdef KINECT3D_HAVE_OPEN3D
 #include "cli/open3d_registration_baseline.h"
@@ -43,34 +41,6 @@
 
 namespace kinect3d::cli {
 namespace {
-
-double cpuMilliseconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
-}
-
-std::vector<std::string> splitList(const std::string& list) {
-  std::vector<std::string> items;
-  std::stringstream ss(list);
-  for (std::string s; std::getline(ss, s, ',');)
-    if (!s.empty()) items.push_back(s);
-  return items;
-}
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const double pos = q * (v.size() - 1);
-  const size_t lo = static_cast<size_t>(std::floor(pos)), hi = std::min(v.size() - 1, lo + 1);
-  return v[lo] + (pos - lo) * (v[hi] - v[lo]);
-}
-
-struct ObjectSpec {
-  std::string name;
-  TriangleMesh mesh;
-  std::string up_axis = "z";
-};
 
 struct Scan {
   std::vector<RGBDFrame> frames;
@@ -224,11 +194,12 @@ int runBenchRegistration(int argc, char** argv) {
   bool verbose = false;
   po::options_description options("bench registration options");
   options.add_options()("meshes", po::value(&meshes)->default_value(meshes),
-                        "folder with bun_zipper.ply (the bunny object); skipped when absent")                     //
+                        "the shared meshes (bunny, dragon, linemod/obj_*.ply); skipped when absent")              //
       ("views", po::value(&views_list)->default_value(views_list), "views per 360 degree scan, comma-separated")  //
       ("sensor", po::value(&sensors)->default_value(sensors), "kinect1,kinect2")                                  //
       ("objects", po::value(&objects_list)->default_value(objects_list),
-       "built-in objects (box, mug, cylinder, plain-cylinder) and bunny")                             //
+       "built-ins (box, mug, cylinder, plain-cylinder), shared meshes (bunny, dragon, obj_000001, ...), "
+       "meshes (every shared mesh), all")                                                             //
       ("methods", po::value(&methods_list)->default_value(methods_list), "ours,icp,fpfh+icp,open3d")  //
       ("distance", po::value(&distance)->default_value(distance), "camera to turntable axis (m)")     //
       ("verbose", po::bool_switch(&verbose),
@@ -252,19 +223,7 @@ int runBenchRegistration(int argc, char** argv) {
   if (wants("open3d")) std::fprintf(stderr, "bench registration: built without Open3D, skipping the open3d method\n");
 #endif
 
-  std::vector<ObjectSpec> objects;
-  for (const std::string& name : splitList(objects_list)) {
-    if (name == "bunny") {
-      const std::string path = meshes + "/bun_zipper.ply";
-      if (!std::filesystem::exists(path)) {
-        std::fprintf(stderr, "bench registration: %s not found, skipping the bunny\n", path.c_str());
-        continue;
-      }
-      objects.push_back({name, loadMesh(path), "y"});
-    } else {
-      objects.push_back({name, makeBuiltinObject(name), "z"});
-    }
-  }
+  const std::vector<BenchObject> objects = loadBenchObjects(splitList(objects_list), meshes, "bench registration");
 
   std::vector<Row> rows;
   PartialCloudBuilder builder;
@@ -276,28 +235,24 @@ int runBenchRegistration(int argc, char** argv) {
     fpfh_icp.fine = FineMethod::kIcp;
     for (const std::string& views_text : splitList(views_list)) {
       const int views = std::stoi(views_text);
-      for (const ObjectSpec& object : objects) {
+      for (const BenchObject& object : objects) {
         TurntableSimulatorParams sim;
         sim.views = views;
         sim.distance = distance;
         sim.sensor = parseDepthSensorType(sensor);
-        sim.up_axis = object.up_axis;
-        const TurntableSimulator simulator(object.mesh, sim);
+        BenchScan simulated = simulateBenchScan(object, sim);
         Scan scan;
-        for (size_t i = 0; i < simulator.size(); ++i) {
-          SimulatedView view = simulator.renderView(i);
-          view.frame.mask = view.gt_mask;
-          view.frame.view_id = static_cast<uint32_t>(i);
-          scan.truth.push_back(view.pose.matrix());
+        scan.truth = simulated.truth;
+        for (RGBDFrame& frame : simulated.frames) {
           const double t0 = cpuMilliseconds();
           auto cloud = pcl::make_shared<ViewCloud>();
-          builder.compute(view.frame, *cloud);
+          builder.compute(frame, *cloud);
           scan.cloud_ms.push_back(cpuMilliseconds() - t0);
           Eigen::Vector3d c = Eigen::Vector3d::Zero();
           for (const auto& p : *cloud) c += p.getVector3fMap().cast<double>();
           scan.centroids.push_back(cloud->empty() ? c : Eigen::Vector3d(c / cloud->size()));
           scan.clouds.push_back(cloud);
-          scan.frames.push_back(std::move(view.frame));
+          scan.frames.push_back(std::move(frame));
         }
         auto add = [&](const std::string& method, const MethodRun& run) {
           rows.push_back(score(sensor, object.name, method, scan, run));

@@ -61,14 +61,6 @@ Timing timeOf(const std::function<void()>& f, int repeat) {
   return {wall[wall.size() / 2], cpu[cpu.size() / 2]};
 }
 
-std::vector<std::string> splitList(const std::string& list) {
-  std::vector<std::string> items;
-  std::stringstream ss(list);
-  for (std::string s; std::getline(ss, s, ',');)
-    if (!s.empty()) items.push_back(s);
-  return items;
-}
-
 /// MAE and RMSE in grey levels over the pixels with truth > 0; a hole in the output counts as 0, as it
 /// would in the 8-bit file.
 void errors(const cv::Mat& out, const cv::Mat& truth, double* mae, double* rmse) {
