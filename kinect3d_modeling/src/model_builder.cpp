@@ -329,6 +329,7 @@ void ModelBuilder::compute(const std::vector<ModelViewInput>& inputs, BuiltModel
     gp3.setSearchMethod(tree);
     std::vector<pcl::Vertices> polygons;
     gp3.reconstruct(polygons);
+    model.milliseconds["gp3"] = millisecondsSince(start);
     vertices = *model.smoothed;
     finishMesh(vertices, polygons, P.max_hole_edges, nullptr, false, model.mesh);
   } else if (model.smoothed->size() >= 3) {
@@ -386,8 +387,10 @@ void ModelBuilder::compute(const std::vector<ModelViewInput>& inputs, BuiltModel
     // Removing the solver's zero-area triangles leaves slits of a few edges: close those.
     finishMesh(vertices, triangles, 30, nullptr, false, model.mesh);
   }
-  model.quality = checkMesh(model.mesh);
   model.milliseconds["meshing"] = millisecondsSince(start);
+  start = std::chrono::steady_clock::now();
+  model.quality = checkMesh(model.mesh);
+  model.milliseconds["mesh_check"] = millisecondsSince(start);
 }
 
 }  // namespace kinect3d

@@ -263,13 +263,14 @@ int runReconstruct(int argc, char** argv) {
     for (std::string f; std::getline(list, f, ',');) wanted.push_back(f);
     const std::vector<std::string> written = writeModel(model, out, wanted);
     const MeshQuality& q = model.quality;
+    std::string stage_ms;
+    for (const auto& [stage, ms] : model.milliseconds) stage_ms += " " + stage + " " + std::to_string(std::lround(ms));
     std::printf(
         "model (%s fusion, %s mesh, voxel %.2f mm, MLS %.2f mm): %zu fused points, %zu model points, %zu triangles, "
-        "%zu boundary edges (%.2f %%)%s; %.0f ms sampling, %.0f fusion, %.0f MLS, %.0f meshing\n",
+        "%zu boundary edges (%.2f %%)%s; ms:%s\n",
         toString(builder.fusion).c_str(), toString(builder.mesher).c_str(), 1000 * model.voxel, 1000 * model.mls_radius,
         model.fused->size(), model.smoothed->size(), model.triangles(), q.boundary_edges, 100 * q.boundaryFraction(),
-        q.watertight() ? ", watertight" : "", model.milliseconds["sampling"], model.milliseconds["fusion"],
-        model.milliseconds["mls"], model.milliseconds["meshing"]);
+        q.watertight() ? ", watertight" : "", stage_ms.c_str());
     report["model"] = {{"fusion", toString(builder.fusion)},
                        {"mesher", toString(builder.mesher)},
                        {"voxel_m", model.voxel},
