@@ -283,21 +283,26 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
     result.phase_milliseconds[name] += std::chrono::duration<double, std::milli>(now - mark).count();
     mark = now;
   };
-  // The thesis' SLERP distribution is the starting point when it closes the loop.
-  GlobalAlignmentResult elch;
-  computeElch(views, elch);
   result = GlobalAlignmentResult();
-  result.loop = elch.loop;
-  result.start_view = elch.start_view;
-  result.end_view = elch.end_view;
-  result.sift_inliers = elch.sift_inliers;
-  result.fitness = elch.fitness;
-  result.rmse = elch.rmse;
-  std::vector<Eigen::Matrix4d> poses = elch.aligned ? elch.poses : std::vector<Eigen::Matrix4d>();
-  if (!elch.aligned)
-    for (const AlignmentView& v : views) poses.push_back(v.pose);
+  std::vector<Eigen::Matrix4d> poses;
+  for (const AlignmentView& v : views) poses.push_back(v.pose);
+  {
+    // Algorithm 3.1's loop pair, at the pairwise poses.
+    std::vector<ViewCloud::ConstPtr> in_object(n);
+    for (int i = 0; i < n; ++i) {
+      if (!views[i].registered || !views[i].cloud || views[i].cloud->empty()) continue;
+      ViewCloud::Ptr moved(new ViewCloud);
+      pcl::transformPointCloudWithNormals(*views[i].cloud, *moved, Eigen::Matrix4f(poses[i].cast<float>()));
+      in_object[i] = moved;
+    }
+    LoopClosureDetector(P.loop).detect(in_object, result.loop);
+    if (result.loop.found) {
+      result.start_view = views[result.loop.start].view_id;
+      result.end_view = views[result.loop.end].view_id;
+    }
+  }
   result.poses = poses;
-  phase("elch");
+  phase("loop detection");
   result.view_status.assign(n, ViewPoseStatus::kFailed);
   result.view_message.assign(n, "failed pairwise registration");
   auto finish = [&](const std::string& status) {
@@ -389,6 +394,7 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
   // 2. Edges.
   SiftIcpParameters icp_parameters = P.icp;
   icp_parameters.max_source_points = G.max_source_points;
+  icp_parameters.max_iterations = G.max_edge_iterations;
   const SiftFeatureMatcher matcher(P.sift);
   const LoopClosureDetector overlap(P.loop);
   // Registers view i (source) against view j (target) from `initial` (i -> j). `global`: the pair may be
@@ -540,6 +546,28 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
       !joined.count(std::minmax(result.loop.start, result.loop.end)))
     result.loop_edges += addEdges({{result.loop.end, result.loop.start}}, true, true);
   phase("loop edge");
+  // The thesis' SLERP distribution (eqs. 3.3-3.4) of the loop edge's correction is the graph's start.
+  if (result.loop_edges > 0) {
+    const PoseGraphEdge& loop = edges.back();
+    const int s = loop.target, e = loop.source;
+    const Eigen::Matrix4d delta = poses[s] * loop.transform * poses[e].inverse();  // Delta X
+    std::vector<bool> registered(n);
+    for (int i = 0; i < n; ++i) registered[i] = active[i];
+    const std::vector<double> w = loopWeights(poses, registered, s, e);
+    for (int i = 0; i < n; ++i) poses[i] = interpolate(delta, w[i]) * poses[i];
+    if (turntable.enabled) {
+      TurntableFit refit;
+      std::vector<Eigen::Matrix4d> registered_poses;
+      for (int i : fit_index) registered_poses.push_back(poses[i]);
+      TurntableFitter(G.turntable).compute(registered_poses, centre, refit);
+      if (refit.valid && !step_axis_only) {
+        turntable.axis = refit.axis;
+        for (size_t k = 0; k < fit_index.size(); ++k) turntable.angles[fit_index[k]] = refit.angles[k];
+      }
+    }
+    result.correction = delta;
+    result.correction_deg.push_back(rotationDeg(delta));
+  }
   {
     const std::vector<Eigen::Matrix4d> before = poses;
     const PoseGraphTurntable turntable_before = turntable;

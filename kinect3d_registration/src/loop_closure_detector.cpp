@@ -54,14 +54,16 @@ void LoopClosureDetector::detect(const std::vector<ViewCloud::ConstPtr>& clouds,
   const double min_cos = std::cos(parameters_.max_normal_angle_deg * M_PI / 180.0);
   Eigen::MatrixXd f = Eigen::MatrixXd::Zero(n, n);
   // O(n^2) overlaps (75 views: 2,775 pairs): the rows in parallel (the KD-trees are only read).
+  const int min_gap = std::max(2, static_cast<int>(std::ceil(parameters_.min_loop_fraction * n)));
 #pragma omp parallel for schedule(dynamic)
   for (int i = 0; i < n; ++i) {
-    for (int j = i + 1; j < n; ++j) {
+    // Step 2 reads f(i, j) and f(i, j - 1) for j >= i + min_gap only: the pairs nearer are not computed
+    // unless the caller asks for the whole matrix.
+    for (int j = fractions ? i + 1 : i + min_gap - 1; j < n; ++j) {
       if (sampled[j]->empty()) continue;
       f(i, j) = overlapWithTree(*sampled[i], *sampled[j], trees[j], parameters_.overlap_distance, min_cos);
     }
   }
-  const int min_gap = std::max(2, static_cast<int>(std::ceil(parameters_.min_loop_fraction * n)));
   for (int i = 0; i < n; ++i) {
     for (int j = i + min_gap; j < n; ++j) {
       // Algorithm 3.1 step 2: the overlap with j rises above the one with j - 1 and the threshold.

@@ -21,8 +21,8 @@
 //      Algorithm 3.1, registered with SiftIcp (the loop pair first by SIFT + RANSAC over all matches, or
 //      FPFH, then ICP; checked by its geometry: mutual overlap, ICP fitness and RMSE, the SIFT consensus
 //      or the Eq. D1 constraint, never by the size of its correction), each with the ICP's Gauss-Newton
-//      matrix as information; solved (Eq. G2, robust loss) from the SLERP distribution when that one
-//      succeeds; then each view against its k nearest registered views in turn angle with enough
+//      matrix as information; solved (Eq. G2) from the SLERP distribution (eqs. 3.3-3.4) of the loop
+//      edge's correction; then each view against its k nearest registered views in turn angle with enough
 //      overlap, and solved again, in turntable mode with every pose tied to one axis (Eq. G3) and, with
 //      a known step, each angle to it (Eq. G4);
 //   3. a second chance: every view that failed pairwise registration is registered against its
@@ -90,8 +90,10 @@ struct PoseGraphAlignmentParameters {
   /// The first solve (least squares, chain and loop edges) may bend no edge by more than this (degrees):
   /// drift spreads over many edges, a wrong loop match bends a few far.
   double max_edge_bend_deg = 3.0;
-  /// Edge ICP: source points per iteration (evenly subsampled).
-  int max_source_points = 1000;
+  /// Edge ICP: source points per iteration (evenly subsampled), and iterations (the edges start from
+  /// registered poses, a few steps from their optimum).
+  int max_source_points = 800;
+  int max_edge_iterations = 15;
   /// Second chance: the result must stay within this many turntable steps (or degrees in free mode,
   /// whichever is larger) of the predicted pose.
   double max_recovery_deviation_deg = 10.0;
