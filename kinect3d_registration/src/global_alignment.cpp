@@ -525,12 +525,26 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
   // loss would take the (verified) loop edge for the outlier: the chain's bias is in every edge, and a
   // loss that caps each edge's cost prefers leaving one edge far off to moving every edge a little.
   auto solve = [&](bool robust) {
-    if (step_axis_only || (edges.empty() && !turntable.enabled)) return;
+    if (edges.empty() && !turntable.enabled) return;
     PoseGraphParameters gp = G.graph;
     if (!robust) gp.loss = RobustLoss::kNone;
     PoseGraphOptimizer(gp).optimize(poses, active, edges, fixed, turntable.enabled ? &turntable : nullptr, summary);
   };
 
+  // Nothing registered but the first view, the axis from the object's symmetry and a known step: every
+  // view is placed by the step and joins the graph, whose edges (each view against the one before, and
+  // the last against the first) fix what the surface can tell - all but the spin about the axis, which
+  // their information leaves free - so the axis is refined by the whole scan and the step sets the spin.
+  std::vector<char> placed_by_step(n, 0);
+  if (step_axis_only) {
+    for (int i = 0; i < n; ++i) {
+      if (active[i] || !views[i].cloud || views[i].cloud->empty()) continue;
+      turntable.angles[i] = turntable.angles[fixed] + step * (turntable.scan_index[i] - turntable.scan_index[fixed]);
+      poses[i] = turntablePose(turntable.axis, turntable.angles[i]);
+      active[i] = 1;
+      placed_by_step[i] = 1;
+    }
+  }
   // Chain edges: each registered view against the registered view before it.
   std::vector<std::pair<int, int>> pairs;
   for (int i = 0, previous = -1; i < n; ++i) {
@@ -539,6 +553,15 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
     previous = i;
   }
   phase("setup");
+  if (step_axis_only) {
+    int first = -1, last = -1;
+    for (int i = 0; i < n; ++i)
+      if (active[i]) {
+        if (first < 0) first = i;
+        last = i;
+      }
+    if (last > first + 1) pairs.emplace_back(last, first);
+  }
   addEdges(pairs, false, false);
   phase("chain edges");
   // The loop edge of Algorithm 3.1, registered from scratch and checked by its geometry.
@@ -737,12 +760,19 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
   for (size_t k = 0; k < failed.size(); ++k)
     if (!active[failed[k]]) poses[failed[k]] = predictedPose(failed[k]);
 
+  for (int i = 0; i < n; ++i) {
+    if (!placed_by_step[i]) continue;
+    ++from_step;
+    result.view_status[i] = ViewPoseStatus::kFromStep;
+    result.view_message[i] =
+        "not registered (an untextured surface of revolution): pose from the known turntable step about its axis";
+  }
   result.edges = static_cast<int>(edges.size());
   for (char o : summary.edge_outlier) result.outlier_edges += o ? 1 : 0;
   result.axis = turntable.axis;
   if (turntable.enabled)
     for (double a : turntable.angles) result.angles_deg.push_back(a * 180.0 / M_PI);
-  result.aligned = summary.solved || step_axis_only;
+  result.aligned = summary.solved;
   result.converged = summary.solved;
   result.iterations = summary.iterations;
   std::ostringstream status;
@@ -757,7 +787,7 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
   if (from_step) status << ", " << from_step << " placed by the known step";
   if (rejected_pairs > 0)
     status << "; " << rejected_pairs << " pairs did not register (first: " << first_rejection << ")";
-  if (!summary.solved && !step_axis_only)
+  if (!summary.solved)
     status.str("posegraph: the graph was not solved (" +
                (summary.message.empty() ? std::string("no edge registered") : summary.message) + "); " +
                std::to_string(rejected_pairs) + " pairs did not register" +
