@@ -7,6 +7,7 @@ add_library(kinect3d_modeling
   src/reconstruction_pipeline.cpp
   src/tsdf_volume.cpp
   src/view_samples.cpp
+  src/view_color_blender.cpp
 )
 # Sampling, TSDF integration and MLS run on both cores (OpenMP; the loops write disjoint voxels / views).
 find_package(OpenMP REQUIRED)
@@ -26,6 +27,7 @@ if(CATKIN_ENABLE_TESTING)
     test/reconstruction_pipeline_test.cpp
     test/tsdf_volume_test.cpp
     test/view_samples_test.cpp
+    test/view_color_blender_test.cpp
   )
   target_compile_definitions(kinect3d_modeling_test PRIVATE KINECT3D_SHARED_DATA="${KINECT3D_SHARED_DATA}")
   target_include_directories(kinect3d_modeling_test PRIVATE ${PROJECT_SOURCE_DIR}/test/include)

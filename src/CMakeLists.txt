@@ -31,16 +31,21 @@ add_executable(kinect3d_cli
   cli/bench_registration_command.cpp
   # modeling stage
   cli/reconstruct_command.cpp
+  cli/evaluate_command.cpp
+  cli/evaluate_self_test.cpp
+  cli/experiment_command.cpp
 )
 set_target_properties(kinect3d_cli PROPERTIES OUTPUT_NAME kinect3d)
 target_link_libraries(kinect3d_cli kinect3d_ros kinect3d_capture ${Boost_PROGRAM_OPTIONS_LIBRARY} ${catkin_LIBRARIES})
 target_link_libraries(kinect3d_cli kinect3d_denoise)  # denoise stage
 target_link_libraries(kinect3d_cli kinect3d_registration)  # registration stage
-# registration stage: Open3D (RANSAC-FPFH + coloured ICP) is the benchmark's outside baseline only,
-# in its own small library so nothing else links it; without Open3D the benchmark skips that method.
+# registration stage: Open3D (RANSAC-FPFH + coloured ICP) is the benchmark's outside baseline only, and the
+# KinectFusion-style baseline of `experiment` (modeling stage); in its own small library so nothing else links
+# it; without Open3D the benchmark skips that method and `experiment` the KinFu column.
 find_package(Open3D QUIET)
 if(Open3D_FOUND)
-  add_library(kinect3d_open3d_baseline STATIC cli/open3d_registration_baseline.cpp)
+  # modeling stage: the KinectFusion-style baseline of `kinect3d experiment` (RGB-D odometry + TSDF).
+  add_library(kinect3d_open3d_baseline STATIC cli/open3d_registration_baseline.cpp cli/open3d_kinfu_baseline.cpp)
   target_include_directories(kinect3d_open3d_baseline PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(kinect3d_open3d_baseline kinect3d_registration Open3D::Open3D)
   target_link_libraries(kinect3d_cli kinect3d_open3d_baseline)

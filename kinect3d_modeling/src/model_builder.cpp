@@ -388,6 +388,21 @@ void ModelBuilder::compute(const std::vector<ModelViewInput>& inputs, BuiltModel
     finishMesh(vertices, triangles, 30, nullptr, false, model.mesh);
   }
   model.milliseconds["meshing"] = millisecondsSince(start);
+
+  // 4. Vertex colours blended from the views' images (view_color_blender.h), with the final poses.
+  start = std::chrono::steady_clock::now();
+  std::vector<ColorView> color_views;
+  for (const ModelViewInput& v : inputs) {
+    if (v.frame) color_views.push_back({v.frame, v.pose});
+  }
+  model.color = ColorBlendStats();
+  if (!color_views.empty() && P.color.mode != ColorBlendMode::kFused && !model.mesh.polygons.empty()) {
+    ViewCloud mesh_vertices;
+    pcl::fromPCLPointCloud2(model.mesh.cloud, mesh_vertices);
+    ViewColorBlender(P.color).compute(color_views, mesh_vertices, &model.color);
+    pcl::toPCLPointCloud2(mesh_vertices, model.mesh.cloud);
+    model.milliseconds["color"] = millisecondsSince(start);
+  }
   start = std::chrono::steady_clock::now();
   model.quality = checkMesh(model.mesh);
   model.milliseconds["mesh_check"] = millisecondsSince(start);

@@ -5,9 +5,13 @@
 #include <numeric>
 #include <random>
 
+#include <pcl/common/transforms.h>
+#include <pcl/filters/voxel_grid.h>
 #include <pcl/kdtree/kdtree_flann.h>
 
 #include "kinect3d_capture/error.h"
+#include "kinect3d_registration/fpfh_registration.h"
+#include "kinect3d_registration/sift_icp.h"
 
 namespace kinect3d {
 namespace {
@@ -33,56 +37,220 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr sampleSurface(const TriangleMesh& mesh, doub
   return cloud;
 }
 
+using XyzCloud = pcl::PointCloud<pcl::PointXYZ>;
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+/// Points with normals facing away from the centroid (both clouds the same way, so FPFH and the
+/// point-to-plane ICP see consistent signs), downsampled to `voxel` (0 keeps every point).
+ViewCloud::Ptr withOutwardNormals(const XyzCloud& points, float voxel, float normal_radius) {
+  XyzCloud down;
+  if (voxel > 0) {
+    pcl::VoxelGrid<pcl::PointXYZ> grid;
+    grid.setInputCloud(pcl::make_shared<XyzCloud>(points));
+    grid.setLeafSize(voxel, voxel, voxel);
+    grid.filter(down);
+  } else {
+    down = points;
+  }
+  auto cloud = pcl::make_shared<ViewCloud>();
+  Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
+  for (const auto& p : down) {
+    ViewPoint q;
+    q.x = p.x, q.y = p.y, q.z = p.z;
+    cloud->push_back(q);
+    centroid += p.getVector3fMap();
+  }
+  centroid /= static_cast<float>(std::max<size_t>(1, down.size()));
+  estimateNormals(*cloud, normal_radius, 5, centroid);  // towards the centroid ...
+  for (ViewPoint& p : *cloud) p.normal_x = -p.normal_x, p.normal_y = -p.normal_y, p.normal_z = -p.normal_z;
+  return cloud;  // ... then turned outwards
+}
+
+/// RANSAC (FPFH) + point-to-plane ICP of `model` onto `reference`; returns false when RANSAC finds no pose.
+bool alignModel(const XyzCloud& model, const XyzCloud& reference, float voxel, unsigned seed,
+                Eigen::Matrix4d* transform, double* fitness) {
+  const auto model_coarse = withOutwardNormals(model, voxel, 2.f * voxel);
+  const auto reference_coarse = withOutwardNormals(reference, voxel, 2.f * voxel);
+  FpfhRegistrationParameters fpfh;
+  fpfh.voxel_size = voxel;
+  fpfh.feature_radius = 5.f * voxel;
+  fpfh.max_correspondence_distance = 1.5f * voxel;
+  fpfh.max_iterations = 5000;
+  fpfh.inlier_fraction = 0.4f;  // a partial model still overlaps the reference by far more
+  fpfh.seed = seed;
+  FpfhRegistrationResult coarse;
+  FpfhRegistration(fpfh).compute(*model_coarse, *reference_coarse, coarse);
+  if (!coarse.success) return false;
+
+  // Fine: the project's ICP without SIFT pairs, run to a tight convergence (what the evaluation measures must
+  // not be the alignment's error), on the points themselves (voxel centroids would move with the sampling)
+  // unless a cloud is too large for that, then on a fifth of the coarse voxel.
+  const float fine_voxel = voxel / 5.f;
+  const size_t raw_limit = 200000;
+  const auto model_fine = withOutwardNormals(model, model.size() > raw_limit ? fine_voxel : 0.f, 0.5f * voxel);
+  const auto reference_fine =
+      withOutwardNormals(reference, reference.size() > raw_limit ? fine_voxel / 2.f : 0.f, 0.5f * voxel);
+  SiftIcpParameters icp;
+  icp.use_feature_term = false;
+  icp.metric = IcpMetric::kPointToPlane;
+  icp.max_iterations = 60;
+  icp.max_source_points = 6000;
+  icp.rotation_epsilon = 1e-7;
+  icp.translation_epsilon = 1e-8;
+  icp.fitness_distance = 2.0 * fine_voxel;
+  SiftIcp fine(icp);
+  fine.setInputSource(model_fine);
+  fine.setInputTarget(reference_fine);
+  SiftIcpResult result;
+  fine.compute(coarse.transform, result);
+  *transform = result.transform;
+  *fitness = result.fitness;
+  return true;
+}
+
 }  // namespace
 
-void ModelEvaluator::compute(const ViewCloud& model, const TriangleMesh& reference, ModelEvaluation& result) const {
-  if (model.empty()) throw InputError("model evaluation: the model has no points");
-  if (reference.triangles.empty()) throw InputError("model evaluation: the reference mesh has no triangles");
+std::vector<Eigen::Vector3f> sampleMeshSurface(const TriangleMesh& mesh, double density, unsigned seed) {
+  std::mt19937 rng(seed);
+  const auto cloud = sampleSurface(mesh, density, rng);
+  std::vector<Eigen::Vector3f> points;
+  points.reserve(cloud->size());
+  for (const auto& p : *cloud) points.push_back(p.getVector3fMap());
+  return points;
+}
+
+double meanPointSpacing(const TriangleMesh& mesh) {
+  if (mesh.vertices.size() < 2) return 0.0;
+  auto cloud = pcl::make_shared<XyzCloud>();
+  for (const Eigen::Vector3f& v : mesh.vertices) cloud->push_back(pcl::PointXYZ(v.x(), v.y(), v.z()));
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(cloud);
+  std::vector<int> index(2);
+  std::vector<float> sq(2);
+  double sum = 0;
+  size_t n = 0;
+  for (const auto& p : *cloud) {
+    if (tree.nearestKSearch(p, 2, index, sq) < 2) continue;
+    sum += std::sqrt(sq[1]);
+    ++n;
+  }
+  return n ? sum / n : 0.0;
+}
+
+void ModelEvaluator::compute(const ViewCloud& model_in, const TriangleMesh& reference, ModelEvaluation& result) const {
+  if (model_in.empty()) throw InputError("model evaluation: the model has no points");
+  if (reference.vertices.empty()) throw InputError("model evaluation: the reference has no points");
   std::mt19937 rng(parameters_.seed);
-  const auto surface = sampleSurface(reference, parameters_.reference_density, rng);
+  const auto surface = reference.triangles.empty() ? [&] {
+    auto c = pcl::make_shared<XyzCloud>();
+    for (const Eigen::Vector3f& v : reference.vertices) c->push_back(pcl::PointXYZ(v.x(), v.y(), v.z()));
+    return c;
+  }()
+                                                   : sampleSurface(reference, parameters_.reference_density, rng);
   pcl::KdTreeFLANN<pcl::PointXYZ> reference_tree;
   reference_tree.setInputCloud(surface);
 
   result = ModelEvaluation();
-  result.model_points = model.size();
+  XyzCloud model_xyz_raw;
+  for (const ViewPoint& p : model_in) {
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))
+      model_xyz_raw.push_back(pcl::PointXYZ(p.x, p.y, p.z));
+  }
+  if (model_xyz_raw.empty()) throw InputError("model evaluation: the model has no finite points");
+  result.model_points = model_xyz_raw.size();
   result.reference_points = surface->size();
-  result.sampled = std::min(model.size(), surface->size());  // eq. 3.6
+  result.sampled = std::min(model_xyz_raw.size(), surface->size());  // eq. 3.6
+
+  const int repetitions = std::max(1, parameters_.repetitions);
+  float voxel = parameters_.align_voxel;
+  if (parameters_.align && !(voxel > 0)) {
+    Eigen::Vector3f lo, hi;
+    reference.bounds(&lo, &hi);
+    voxel = std::max(1e-4f, (hi - lo).norm() / 40.f);
+  }
+  std::vector<Eigen::Matrix4d> transforms(repetitions, Eigen::Matrix4d::Identity());
+  if (parameters_.align) {
+    // The reference as points for the alignment: its vertices and surface samples.
+    for (int r = 0; r < repetitions; ++r) {
+      double fitness = 0;
+      if (alignModel(model_xyz_raw, *surface, voxel, parameters_.seed + 7919u * r, &transforms[r], &fitness)) {
+        ++result.aligned_trials;
+        if (r == 0) result.alignment_fitness = fitness;
+      }
+    }
+    result.aligned = result.aligned_trials == repetitions;
+    result.alignment = transforms[0];
+    result.status = result.aligned ? "aligned (RANSAC + ICP) in every trial"
+                                   : std::to_string(repetitions - result.aligned_trials) + " of " +
+                                         std::to_string(repetitions) + " trials found no RANSAC pose (identity kept)";
+  }
 
   std::vector<int> index(1);
   std::vector<float> sq(1);
   std::vector<double> all_distances;
-  std::vector<size_t> order(model.size());
+  std::vector<size_t> order(model_xyz_raw.size());
   std::iota(order.begin(), order.end(), 0);
-  const int repetitions = std::max(1, parameters_.repetitions);
+  XyzCloud moved;
   for (int r = 0; r < repetitions; ++r) {
+    pcl::transformPointCloud(model_xyz_raw, moved, transforms[r].cast<float>());
     std::shuffle(order.begin(), order.end(), rng);
     double sum_sq = 0;
     for (size_t i = 0; i < result.sampled; ++i) {
-      const ViewPoint& p = model[order[i]];
-      reference_tree.nearestKSearch(pcl::PointXYZ(p.x, p.y, p.z), 1, index, sq);
+      reference_tree.nearestKSearch(moved[order[i]], 1, index, sq);
       sum_sq += sq[0];
-      if (r == 0) all_distances.push_back(std::sqrt(sq[0]));
     }
-    result.rmse_mm += 1000.0 * std::sqrt(sum_sq / result.sampled) / repetitions;  // eq. 3.7
+    result.trial_rmse_mm.push_back(1000.0 * std::sqrt(sum_sq / result.sampled));  // eq. 3.7
+  }
+  for (double t : result.trial_rmse_mm) result.rmse_mm += t / repetitions;
+  for (double t : result.trial_rmse_mm) result.rmse_std_mm += (t - result.rmse_mm) * (t - result.rmse_mm);
+  result.rmse_std_mm = std::sqrt(result.rmse_std_mm / repetitions);
+
+  // Distances both ways with the first trial's pose.
+  pcl::transformPointCloud(model_xyz_raw, moved, transforms[0].cast<float>());
+  all_distances.reserve(moved.size());
+  for (const auto& p : moved) {
+    reference_tree.nearestKSearch(p, 1, index, sq);
+    all_distances.push_back(std::sqrt(sq[0]));
   }
   std::sort(all_distances.begin(), all_distances.end());
   result.mean_mm = 1000.0 * std::accumulate(all_distances.begin(), all_distances.end(), 0.0) / all_distances.size();
   result.median_mm = 1000.0 * all_distances[all_distances.size() / 2];
+  result.accuracy_mm = result.median_mm;
   result.p95_mm = 1000.0 * all_distances[std::min(all_distances.size() - 1, all_distances.size() * 95 / 100)];
 
-  // Completeness: how much of the reference the model covers.
-  auto model_xyz = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  for (const ViewPoint& p : model) model_xyz->push_back(pcl::PointXYZ(p.x, p.y, p.z));
+  // Completeness: how much of the reference the model covers (reference samples -> model).
+  auto model_xyz = pcl::make_shared<XyzCloud>(moved);
   pcl::KdTreeFLANN<pcl::PointXYZ> model_tree;
   model_tree.setInputCloud(model_xyz);
   const float limit = static_cast<float>(parameters_.completeness_distance * parameters_.completeness_distance);
-  size_t covered = 0, checked = 0;
+  size_t covered = 0;
+  std::vector<double> back;
   const size_t step = std::max<size_t>(1, surface->size() / 20000);
-  for (size_t i = 0; i < surface->size(); i += step, ++checked) {
+  for (size_t i = 0; i < surface->size(); i += step) {
     model_tree.nearestKSearch((*surface)[i], 1, index, sq);
     covered += sq[0] <= limit;
+    back.push_back(std::sqrt(sq[0]));
   }
-  result.completeness = checked ? static_cast<double>(covered) / checked : 0.0;
+  result.completeness = back.empty() ? 0.0 : static_cast<double>(covered) / back.size();
+  result.completeness_median_mm = 1000.0 * median(back);
+  for (double tau : parameters_.fscore_thresholds) {
+    FScore f;
+    f.threshold_mm = 1000.0 * tau;
+    f.precision =
+        static_cast<double>(std::upper_bound(all_distances.begin(), all_distances.end(), tau) - all_distances.begin()) /
+        all_distances.size();
+    f.recall = back.empty()
+                   ? 0.0
+                   : static_cast<double>(std::count_if(back.begin(), back.end(), [&](double d) { return d <= tau; })) /
+                         back.size();
+    f.fscore = f.precision + f.recall > 0 ? 2 * f.precision * f.recall / (f.precision + f.recall) : 0.0;
+    result.fscores.push_back(f);
+  }
 }
 
 }  // namespace kinect3d

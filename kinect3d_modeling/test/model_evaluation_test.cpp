@@ -6,6 +6,7 @@
 
 #include "kinect3d_capture/builtin_objects.h"
 #include "kinect3d_capture/error.h"
+#include "kinect3d_test/shared_data.h"
 
 namespace kinect3d {
 namespace {
@@ -65,6 +66,68 @@ TEST(ModelEvaluation, EmptyInputsAreRejected) {
   ModelEvaluation e;
   EXPECT_THROW(ModelEvaluator().compute(ViewCloud(), square(), e), InputError);
   EXPECT_THROW(ModelEvaluator().compute(pointsAbove(0, 10), TriangleMesh(), e), InputError);
+}
+
+}  // namespace kinect3d
+
+namespace kinect3d {
+
+TEST(ModelEvaluation, FScoresAndMediansOfAKnownOffset) {
+  // Every model point 1.5 mm above the square: all within 2 mm, none within 1 mm, both ways.
+  ModelEvaluation e;
+  ModelEvaluator().compute(pointsAbove(0.0015f, 20000), square(), e);
+  ASSERT_EQ(e.fscores.size(), 2u);
+  EXPECT_NEAR(e.accuracy_mm, 1.5, 0.05);
+  EXPECT_NEAR(e.completeness_median_mm, 1.5, 0.1);
+  EXPECT_EQ(e.fscores[0].threshold_mm, 1.0);
+  EXPECT_LT(e.fscores[0].fscore, 0.01);
+  EXPECT_GT(e.fscores[1].precision, 0.99);
+  EXPECT_GT(e.fscores[1].recall, 0.97);
+  EXPECT_GT(e.fscores[1].fscore, 0.98);
+}
+
+TEST(ModelEvaluation, AModelDisplacedByAKnownMotionAlignsBackToZeroError) {
+  // The bunny's scanned points (no symmetry for geometry-only alignment to confuse), half of them moved
+  // 25 degrees and 4 cm away; the model's points are among the reference's points.
+  const std::string path = kinect3d_test::sharedData("meshes/bun_zipper.ply");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data absent: meshes/bun_zipper.ply";
+  const TriangleMesh bunny = loadMesh(path);
+  Eigen::Isometry3f motion = Eigen::Isometry3f::Identity();
+  motion.linear() = Eigen::AngleAxisf(0.44f, Eigen::Vector3f(0.3f, 0.5f, 0.8f).normalized()).toRotationMatrix();
+  motion.translation() = Eigen::Vector3f(0.03f, -0.02f, 0.015f);
+  ViewCloud model;
+  TriangleMesh reference;  // every second scanned point; the model is every second of those
+  for (size_t i = 0; i < bunny.vertices.size(); i += 2) reference.vertices.push_back(bunny.vertices[i]);
+  for (size_t i = 0; i < reference.vertices.size(); i += 2) {
+    const Eigen::Vector3f p = motion * reference.vertices[i];
+    ViewPoint q;
+    q.x = p.x(), q.y = p.y(), q.z = p.z();
+    model.push_back(q);
+  }
+
+  ModelEvaluation unaligned;
+  ModelEvaluator().compute(model, reference, unaligned);
+  EXPECT_GT(unaligned.rmse_mm, 10.0);
+
+  ModelEvaluationParameters params;
+  params.align = true;
+  params.repetitions = 1;
+  ModelEvaluation e;
+  ModelEvaluator(params).compute(model, reference, e);
+  EXPECT_TRUE(e.aligned) << e.status;
+  EXPECT_EQ(e.trial_rmse_mm.size(), 1u);
+  EXPECT_LT(e.rmse_mm, 0.01);
+  EXPECT_GT(e.fscores[0].precision, 0.999);
+  // The recovered transform undoes the motion.
+  const Eigen::Matrix4d residual = e.alignment * motion.matrix().cast<double>();
+  EXPECT_LT((residual - Eigen::Matrix4d::Identity()).norm(), 1e-3);
+}
+
+TEST(ModelEvaluation, MeanPointSpacingOfARegularGrid) {
+  TriangleMesh grid;
+  for (int i = 0; i < 20; ++i)
+    for (int j = 0; j < 20; ++j) grid.vertices.emplace_back(0.002f * i, 0.002f * j, 0.f);
+  EXPECT_NEAR(meanPointSpacing(grid), 0.002, 1e-6);
 }
 
 }  // namespace kinect3d

@@ -2,6 +2,7 @@
 // or bag — segmentation, denoising, super-resolution, registration, global alignment, fusion, MLS, meshing — writing
 // model.ply (coloured mesh), model_cloud.ply, poses.txt and report.json, and, where the input has
 // ground truth, the pose and surface errors.
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include "cli/alignment_options.h"
 #include "cli/command.h"
 #include "cli/json_file.h"
+#include "cli/progress.h"
 #include "kinect3d_capture/error.h"
 #include "kinect3d_capture/triangle_mesh.h"
 #include "kinect3d_capture/views_folder.h"
@@ -32,11 +34,17 @@ double rotationErrorDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   return std::acos(c) * 180.0 / M_PI;
 }
 
+double millisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
 int runReconstruct(int argc, char** argv) {
+  const auto run_start = std::chrono::steady_clock::now();
   std::string input, out, segmentation, denoise_method, superres_method, target, coarse, fine, formats, reference;
   std::string sensor = "kinect1", fusion = "points", mesher = "auto", fusion_frames = "denoised";
   ModelBuilderParameters builder;
   AlignmentOptions alignment_options;
+  std::string color = "blend";
   int superres_factor = 1, every = 1;
   size_t max_views = 0;
   po::options_description options("reconstruct options");
@@ -54,9 +62,12 @@ int runReconstruct(int argc, char** argv) {
       "fine", po::value(&fine)->default_value("icp-sift"), "fine registration: icp-sift, icp, point-to-plane")(
       "views", po::value(&max_views)->default_value(0), "use at most this many views (0 = all)")(
       "every", po::value(&every)->default_value(1), "use every k-th frame of the input")(
-      "formats", po::value(&formats)->default_value("ply"), "mesh formats, comma-separated: ply, obj, pcd")(
-      "sensor", po::value(&sensor)->default_value(sensor),
-      "depth noise model (registration thresholds, fusion weights): kinect1, kinect2")(
+      "formats", po::value(&formats)->default_value("ply"),
+      "mesh formats, comma-separated: ply, obj (OBJ + MTL, vertex colours), pcd")(
+      "color", po::value(&color)->default_value(color),
+      "vertex colours: blend (robust blend of the views that see each vertex), nearest (the best view's), "
+      "fused (the fused points')")("sensor", po::value(&sensor)->default_value(sensor),
+                                   "depth noise model (registration thresholds, fusion weights): kinect1, kinect2")(
       "fusion", po::value(&fusion)->default_value(fusion),
       "fusion of the views: points (noise-weighted voxel average + MLS), tsdf (volumetric, marching cubes)")(
       "mesher", po::value(&mesher)->default_value(mesher),
@@ -111,6 +122,7 @@ int runReconstruct(int argc, char** argv) {
     throw InputError("--mesher tsdf meshes the TSDF volume: it needs --fusion tsdf");
   params.alignment = alignment_options.resolve();
   const bool global_alignment = params.alignment.method != GlobalMethod::kNone;
+  builder.color.mode = parseColorBlendMode(color);
 
   std::unique_ptr<FrameSource> source =
       isBagPath(input) ? std::unique_ptr<FrameSource>(std::make_unique<BagFrameSource>(input)) : openFrameFolder(input);
@@ -129,6 +141,10 @@ int runReconstruct(int argc, char** argv) {
   nlohmann::json views_json = nlohmann::json::array();
   std::optional<Eigen::Isometry3d> gt0;
   size_t used = 0;
+  const size_t planned =
+      max_views > 0 ? std::min(max_views, (source->size() + every - 1) / every) : (source->size() + every - 1) / every;
+  ProgressBar progress(planned, "views");
+  std::map<std::string, double> stage_ms;
   for (size_t i = 0; i < source->size(); i += every) {
     if (max_views > 0 && used >= max_views) break;
     RGBDFrame frame;
@@ -142,6 +158,7 @@ int runReconstruct(int argc, char** argv) {
     frame.view_id = static_cast<uint32_t>(used++);
     ViewOutcome outcome;
     pipeline.addView(frame, outcome);
+    for (const auto& [stage, ms] : outcome.milliseconds) stage_ms[stage] += ms;
     const PairwiseResult& r = outcome.registration.result;
     UsedView u;
     u.frame = i;
@@ -163,14 +180,22 @@ int runReconstruct(int argc, char** argv) {
       u.truth = gt0->inverse() * *gt;
     }
     used_views.push_back(std::move(u));
-    std::printf("  view %3u: %-10s %s\n", outcome.view_id, outcome.registered ? "registered" : "NOT MERGED",
-                outcome.status.c_str());
+    char line[512];
+    std::snprintf(line, sizeof line, "  view %3u: %-10s %s", outcome.view_id,
+                  outcome.registered ? "registered" : "NOT MERGED", outcome.status.c_str());
+    // On a terminal the bar replaces the per-view lines; views that were not merged stay visible.
+    progress.update(used,
+                    "view " + std::to_string(outcome.view_id) + (outcome.registered ? " registered" : " NOT MERGED"),
+                    line, !outcome.registered);
   }
+  progress.update(used, "global alignment");
 
   nlohmann::json alignment_json;
   if (global_alignment) {
     GlobalAlignmentResult alignment;
     pipeline.align(alignment);
+    stage_ms["alignment"] = alignment.milliseconds;
+    progress.finish();
     std::printf("global alignment: %s (%.0f ms)\n", alignment.status.c_str(), alignment.milliseconds);
     if (params.alignment.method == GlobalMethod::kPoseGraph)
       std::printf("global alignment motion: %s\n", alignment.motion_reason.c_str());
@@ -226,6 +251,7 @@ int runReconstruct(int argc, char** argv) {
     views_json.push_back(u.json);
   }
   const size_t registered = model_views.size();
+  progress.finish();
   size_t recovered = 0;
   for (const ViewOutcome& o : pipeline.outcomes()) recovered += o.inModel() && !o.registered ? 1 : 0;
   std::printf("registered %zu of %zu views (%zu of them by global alignment's second chance or a known step)\n",
@@ -247,6 +273,7 @@ int runReconstruct(int argc, char** argv) {
                              {"global", alignment_options.method},
                              {"motion", alignment_options.motion},
                              {"turntable_step_deg", params.alignment.turntable_step_deg},
+                             {"color", color},
                              {"every", every}}},
                            {"global_alignment", alignment_json},
                            {"views", views_json},
@@ -257,20 +284,25 @@ int runReconstruct(int argc, char** argv) {
 
   if (registered > 0) {
     BuiltModel model;
+    std::printf("building the model (fusion, MLS, meshing, colour) ...\n");
+    std::fflush(stdout);
     ModelBuilder(builder).compute(model_views, model);
+    for (const auto& [step, ms] : model.milliseconds) stage_ms[step] = ms;
+    auto write_start = std::chrono::steady_clock::now();
     std::vector<std::string> wanted = {"cloud_ply"};
     std::stringstream list(formats);
     for (std::string f; std::getline(list, f, ',');) wanted.push_back(f);
     const std::vector<std::string> written = writeModel(model, out, wanted);
+    stage_ms["write"] = millisecondsSince(write_start);
     const MeshQuality& q = model.quality;
-    std::string stage_ms;
-    for (const auto& [stage, ms] : model.milliseconds) stage_ms += " " + stage + " " + std::to_string(std::lround(ms));
+    std::string model_ms;
+    for (const auto& [stage, ms] : model.milliseconds) model_ms += " " + stage + " " + std::to_string(std::lround(ms));
     std::printf(
         "model (%s fusion, %s mesh, voxel %.2f mm, MLS %.2f mm): %zu fused points, %zu model points, %zu triangles, "
         "%zu boundary edges (%.2f %%)%s; ms:%s\n",
         toString(builder.fusion).c_str(), toString(builder.mesher).c_str(), 1000 * model.voxel, 1000 * model.mls_radius,
         model.fused->size(), model.smoothed->size(), model.triangles(), q.boundary_edges, 100 * q.boundaryFraction(),
-        q.watertight() ? ", watertight" : "", stage_ms.c_str());
+        q.watertight() ? ", watertight" : "", model_ms.c_str());
     report["model"] = {{"fusion", toString(builder.fusion)},
                        {"mesher", toString(builder.mesher)},
                        {"voxel_m", model.voxel},
@@ -291,17 +323,31 @@ int runReconstruct(int argc, char** argv) {
                          {"uncoloured", q.uncoloured},
                          {"watertight", q.watertight()}}},
                        {"milliseconds", model.milliseconds},
+                       {"color",
+                        {{"mode", color},
+                         {"coloured_vertices", model.color.coloured},
+                         {"unseen_vertices", model.color.unseen},
+                         {"mean_views", model.color.mean_views},
+                         {"rejected_samples", model.color.rejected_samples},
+                         {"occluded_samples", model.color.occluded_samples}}},
                        {"files", written}};
+    std::printf(
+        "colour (%s): %zu of %zu vertices from the views (%.1f views each), %zu seen by none, %zu samples "
+        "rejected as outliers\n",
+        color.c_str(), model.color.coloured, model.color.vertices, model.color.mean_views, model.color.unseen,
+        model.color.rejected_samples);
     if (reference.empty()) {
       if (const auto* views = dynamic_cast<const ViewsFolder*>(source.get())) reference = views->referencePath();
     }
     if (!reference.empty()) {
+      const auto evaluation_start = std::chrono::steady_clock::now();
       ModelEvaluation e;
       ModelEvaluator().compute(*model.smoothed, loadMesh(reference), e);
       std::printf("against %s: RMSE %.3f mm (eq. 3.7), median %.3f mm, 95%% %.3f mm, completeness %.1f %%\n",
                   reference.c_str(), e.rmse_mm, e.median_mm, e.p95_mm, 100.0 * e.completeness);
       report["evaluation"] = {{"reference", reference},   {"rmse_mm", e.rmse_mm}, {"mean_mm", e.mean_mm},
                               {"median_mm", e.median_mm}, {"p95_mm", e.p95_mm},   {"completeness", e.completeness}};
+      stage_ms["evaluation"] = millisecondsSince(evaluation_start);
     }
     for (const auto& p : written) std::printf("wrote %s\n", p.c_str());
   } else {
@@ -328,6 +374,17 @@ int runReconstruct(int argc, char** argv) {
                             {"pairwise_last_rotation_deg", pairwise_rot_errors.back()},
                             {"pairwise_worst_rotation_deg", pairwise_worst}};
   }
+  stage_ms["total"] = millisecondsSince(run_start);
+  const double peak_mb = peakRssMb();
+  report["milliseconds"] = stage_ms;
+  report["peak_rss_mb"] = peak_mb;
+  std::string timing;
+  for (const auto& [stage, ms] : stage_ms) {
+    char item[96];
+    std::snprintf(item, sizeof item, "%s%s %.0f", timing.empty() ? "" : ", ", stage.c_str(), ms);
+    timing += item;
+  }
+  std::printf("time (ms): %s; peak memory %.0f MB\n", timing.c_str(), peak_mb);
   const std::string report_path = (fs::path(out) / "report.json").string();
   writeJsonFile(report_path, report, "reconstruction report");
   std::printf("wrote %s/poses.txt and %s\n", out.c_str(), report_path.c_str());

@@ -26,6 +26,7 @@
 
 #include "kinect3d_capture/rgbd_frame.h"
 #include "kinect3d_modeling/mesh_repair.h"
+#include "kinect3d_modeling/view_color_blender.h"
 #include "kinect3d_modeling/view_samples.h"
 #include "kinect3d_registration/partial_cloud.h"
 
@@ -73,6 +74,9 @@ struct ModelBuilderParameters {
   int threads = 2;
   /// Used only for views given as clouds (no frame): the focal length (px) of their sensor.
   double cloud_focal_px = 525.0;
+  /// The mesh's vertex colours from the views' images, after meshing (view_color_blender.h); needs
+  /// ModelViewInput::frame, else (or with mode kFused) the colours of the fused points stay.
+  ViewColorBlenderParameters color;
 };
 
 struct ModelViewInput {
@@ -91,7 +95,8 @@ struct BuiltModel {
   MeshQuality quality;      ///< checkMesh(mesh)
   float voxel = 0, mls_radius = 0, footprint = 0;  ///< The radii used (metres).
   size_t removed_edge_pixels = 0;                  ///< Depth-edge / flying / silhouette pixels removed.
-  std::map<std::string, double> milliseconds;      ///< sampling, fusion, mls, meshing
+  std::map<std::string, double> milliseconds;      ///< sampling, fusion, mls, meshing, color
+  ColorBlendStats color;                           ///< How the mesh's vertex colours were made.
   size_t triangles() const { return mesh.polygons.size(); }
 };
 

@@ -2,10 +2,21 @@
 // Error of a model against a reference surface (thesis 3.4.2). The thesis samples R = min(R1, R2)
 // points (eq. 3.6), aligns the two clouds (RANSAC + ICP) and reports the RMSE of corresponding points
 // (eq. 3.7), averaged over five random samplings. With simulated scans the model and the reference share
-// the `object` frame exactly, so the alignment step is skipped: aligning would hide registration error.
+// the `object` frame exactly, so the alignment step is skipped by default (`align` false): aligning would
+// hide registration error. With `align` (kinect3d evaluate, a model and a laser scan in frames of their
+// own) each trial aligns the model to the reference as the thesis does: RANSAC on FPFH features
+// (fpfh_registration.h, PCL's SampleConsensusPrerejective) then the project's fine ICP (sift_icp.h,
+// point-to-plane, without the SIFT term), each trial with its own seed; the RMSE is the mean of the trials.
 // The correspondence of a model point is its nearest point of the reference surface, sampled densely
-// (area-uniform) from the reference mesh so the sampling spacing does not inflate the error.
+// (area-uniform) from the reference mesh so the sampling spacing does not inflate the error; a reference
+// without triangles (a point cloud) is used as its points.
+// Beside eq. 3.7 it reports the usual multi-view-stereo figures (Knapitsch et al., "Tanks and Temples",
+// 2017): accuracy (median model -> reference distance), completeness (median reference -> model
+// distance) and, at each threshold tau, precision, recall and their harmonic mean, the F-score.
 #include <string>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include "kinect3d_capture/triangle_mesh.h"
 #include "kinect3d_registration/partial_cloud.h"
@@ -15,32 +26,66 @@ namespace kinect3d {
 struct ModelEvaluationParameters {
   /// Reference surface samples per square metre (1e7 = one per 0.1 mm^2; spacing ~0.3 mm).
   double reference_density = 1e7;
-  int repetitions = 5;  ///< Random samplings averaged (eq. 3.7 repeated, as the thesis does).
+  int repetitions = 5;                   ///< Random samplings averaged (eq. 3.7 repeated, as the thesis does).
   double completeness_distance = 0.002;  ///< Reference counted as covered within this distance (m).
   unsigned seed = 1;
+  /// Align the model to the reference first (RANSAC + ICP, one alignment per repetition).
+  bool align = false;
+  /// Voxel of the FPFH / RANSAC stage (m); 0 = the reference's bounding-box diagonal / 40.
+  float align_voxel = 0.f;
+  /// F-score thresholds tau (m).
+  std::vector<double> fscore_thresholds = {0.001, 0.002};
+};
+
+struct FScore {
+  double threshold_mm = 0;
+  double precision = 0;  ///< Model points within tau of the reference.
+  double recall = 0;     ///< Reference samples within tau of the model.
+  double fscore = 0;     ///< 2 P R / (P + R)
 };
 
 struct ModelEvaluation {
   size_t model_points = 0;
   size_t reference_points = 0;
-  size_t sampled = 0;          ///< R of eq. 3.6
-  double rmse_mm = 0;          ///< eq. 3.7, mean over the repetitions
+  size_t sampled = 0;  ///< R of eq. 3.6
+  double rmse_mm = 0;  ///< eq. 3.7, mean over the repetitions
   double mean_mm = 0;
   double median_mm = 0;
   double p95_mm = 0;
-  double completeness = 0;     ///< Fraction of reference samples within completeness_distance of the model.
+  double completeness = 0;            ///< Fraction of reference samples within completeness_distance of the model.
+  double accuracy_mm = 0;             ///< Median model -> reference distance.
+  double completeness_median_mm = 0;  ///< Median reference -> model distance.
+  std::vector<FScore> fscores;        ///< One per ModelEvaluationParameters::fscore_thresholds.
+  std::vector<double> trial_rmse_mm;  ///< eq. 3.7 of each repetition (rmse_mm is their mean).
+  double rmse_std_mm = 0;             ///< Standard deviation of the trials.
+  /// With `align`: whether every trial's RANSAC found a pose, and the model -> reference transform of the
+  /// first trial (the one accuracy, completeness and F-scores are measured with).
+  bool aligned = false;
+  int aligned_trials = 0;
+  Eigen::Matrix4d alignment = Eigen::Matrix4d::Identity();
+  double alignment_fitness = 0;  ///< ICP fitness of the first trial.
+  std::string status;
 };
 
 class ModelEvaluator {
  public:
   ModelEvaluator() = default;
   explicit ModelEvaluator(const ModelEvaluationParameters& parameters) : parameters_(parameters) {}
-  /// `reference` as loaded by kinect3d::loadMesh (reference.ply). Throws InputError when the model or the
-  /// reference is empty.
+  /// `reference` as loaded by kinect3d::loadMesh (reference.ply), or vertices only (a point cloud). Throws
+  /// InputError when the model or the reference is empty. With `align`, a trial whose RANSAC finds no pose
+  /// keeps the identity and says so in `status`.
   void compute(const ViewCloud& model, const TriangleMesh& reference, ModelEvaluation& result) const;
 
  private:
   ModelEvaluationParameters parameters_;
 };
+
+/// Area-uniform random samples of the mesh surface, `density` per square metre (a triangle's expected
+/// count rounded at random), followed by the mesh's own vertices.
+std::vector<Eigen::Vector3f> sampleMeshSurface(const TriangleMesh& mesh, double density, unsigned seed);
+
+/// Mean distance of each vertex of `mesh` to its nearest other vertex (m): the "point spacing" the
+/// self-test's target is relative to.
+double meanPointSpacing(const TriangleMesh& mesh);
 
 }  // namespace kinect3d

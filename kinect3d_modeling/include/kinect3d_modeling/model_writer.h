@@ -1,7 +1,8 @@
 #pragma once
 // The model files of DESIGN.md section 4, written the same way by `kinect3d reconstruct` and the
-// modeling node: model.ply (mesh with vertex colours), model.obj, model.pcd (the smoothed cloud) and
-// model_cloud.ply (the smoothed cloud), all through PCL's writers.
+// modeling node: model.ply (mesh with vertex colours), model.obj + model.mtl (vertex colours as
+// "v x y z r g b"; no texture atlas), model.pcd (the smoothed cloud) and model_cloud.ply (the smoothed
+// cloud), through PCL's writers except the OBJ (PCL's drops vertex colours).
 #include <string>
 #include <vector>
 
