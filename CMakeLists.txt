@@ -10,7 +10,7 @@ endif()
 set(KINECT3D_ROS_COMPONENTS
   roscpp rosbag std_msgs std_srvs sensor_msgs geometry_msgs visualization_msgs diagnostic_msgs
   diagnostic_updater tf2 tf2_ros tf2_eigen tf2_msgs cv_bridge image_transport message_filters
-  dynamic_reconfigure pcl_conversions message_generation)
+  dynamic_reconfigure pcl_conversions nodelet pluginlib message_generation)
 find_package(catkin REQUIRED COMPONENTS ${KINECT3D_ROS_COMPONENTS})
 
 find_package(Eigen3 REQUIRED)
@@ -24,8 +24,9 @@ find_package(PkgConfig REQUIRED)
 
 # ---- messages (kinect3d_msgs/) ---------------------------------------------------------------
 add_message_files(DIRECTORY kinect3d_msgs/msg FILES
-  RGBDView.msg PairwiseRegistration.msg RegisteredView.msg LoopClosure.msg ViewPoses.msg ModelStatus.msg)
-add_service_files(DIRECTORY kinect3d_msgs/srv FILES CaptureView.srv BuildModel.srv)
+  RGBDView.msg PairwiseRegistration.msg RegisteredView.msg LoopClosure.msg ViewPoses.msg ModelStatus.msg
+  ViewRejected.msg)
+add_service_files(DIRECTORY kinect3d_msgs/srv FILES CaptureView.srv BuildModel.srv RegisteredViews.srv)
 generate_messages(DEPENDENCIES std_msgs sensor_msgs geometry_msgs)
 
 # Export the stage headers of the stages that have them.

@@ -29,6 +29,7 @@
   <depend>image_transport</depend>
   <depend>message_filters</depend>
   <depend>nodelet</depend>
+  <depend>pluginlib</depend>
   <depend>dynamic_reconfigure</depend>
   <depend>pcl_conversions</depend>
   <depend>camera_calibration_parsers</depend>
@@ -55,5 +56,10 @@
   <test_depend>rosunit</test_depend>
   <test_depend>gtest</test_depend>
   <test_depend>open3d</test_depend>
+
+  <export>
+    <!-- the stages as nodelets (src/ros/stage.h) -->
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 
 </package>

@@ -21,6 +21,7 @@
   <arg name="superres_factor" default="1" doc="depth super-resolution factor: 1 (pass through), 2 or 4"/>
   <arg name="output_dir" default="$(env HOME)/.ros/kinect3d" doc="where the modeling node writes model.ply, model_cloud.ply, poses.txt"/>
   <arg name="rviz" default="false" doc="start rviz with the kinect3d view of every stage"/>
+  <arg name="manager" default="" doc="nodelet manager name: the stages run as nodelets in one process; empty: one process per stage"/>
 
   <include file="$(find kinect3d)/launch/includes/capture.launch.xml">
     <arg name="backend" value="$(arg backend)"/>
@@ -32,6 +33,7 @@
   </include>
 
   <include file="$(find kinect3d)/launch/includes/pipeline.launch.xml">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="camera" value="$(arg camera)"/>
     <arg name="rgb_topic" value="$(arg rgb_topic)"/>
     <arg name="depth_topic" value="$(arg depth_topic)"/>
@@ -45,5 +47,9 @@
     <arg name="output_dir" value="$(arg output_dir)"/>
   </include>
 
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find kinect3d)/launch/config/kinect3d.rviz"/>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find kinect3d)/launch/config/kinect3d.rviz">
+    <!-- Mesa llvmpipe (software GL: Xvfb, no GPU) rasterising in worker threads corrupts the heap when rviz
+         resizes its image panels at start-up (README "rviz"): rasterise in rviz's own thread. -->
+    <env name="LP_NUM_THREADS" value="0"/>
+  </node>
 </launch>

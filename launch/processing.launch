@@ -35,5 +35,9 @@
     <arg name="output_dir" value="$(arg output_dir)"/>
   </include>
 
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find kinect3d)/launch/config/kinect3d.rviz"/>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find kinect3d)/launch/config/kinect3d.rviz">
+    <!-- Mesa llvmpipe (software GL: Xvfb, no GPU) rasterising in worker threads corrupts the heap when rviz
+         resizes its image panels at start-up (README "rviz"): rasterise in rviz's own thread. -->
+    <env name="LP_NUM_THREADS" value="0"/>
+  </node>
 </launch>

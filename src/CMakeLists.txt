@@ -53,26 +53,42 @@ if(Open3D_FOUND)
 endif()
 target_link_libraries(kinect3d_cli kinect3d_modeling)  # modeling stage
 
-# ---- nodes: one per stage ---------------------------------------------------------------------
-# kinect3d_node(NAME STAGE_LIBRARY [EXTRA_DEPENDENCIES...]): nodes/NAME_node.cpp, linked to its stage.
-function(kinect3d_node name library)
-  add_executable(${name} nodes/${name}_node.cpp)
-  add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp ${ARGN})
-  target_link_libraries(${name} kinect3d_ros ${library} ${catkin_LIBRARIES})
+# ---- nodes and nodelets: one per stage -----------------------------------------------------------
+# The stages (ros/stage.h) are nodelets in one library, each over its nodes/NAME_node.cpp; the node
+# executable NAME is nodes/stage_main.cpp loading that nodelet in its own process.
+add_library(kinect3d_nodelets
+  nodes/view_selector_node.cpp nodes/segmentation_node.cpp  # capture stage
+  nodes/denoise_node.cpp nodes/superres_node.cpp  # denoise stage
+  nodes/pairwise_registration_node.cpp nodes/global_alignment_node.cpp  # registration stage
+  nodes/modeling_node.cpp  # modeling stage
+)
+add_dependencies(kinect3d_nodelets ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
+target_link_libraries(kinect3d_nodelets kinect3d_ros kinect3d_capture kinect3d_denoise kinect3d_registration
+  kinect3d_modeling ${catkin_LIBRARIES})
+install(TARGETS kinect3d_nodelets LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(FILES ${PROJECT_SOURCE_DIR}/nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+# kinect3d_stage_node(NAME NODELET): the executable NAME running nodelet kinect3d/NODELET.
+function(kinect3d_stage_node name nodelet)
+  add_executable(${name} nodes/stage_main.cpp)
+  target_compile_definitions(${name} PRIVATE KINECT3D_STAGE_NAME="${name}" KINECT3D_STAGE_NODELET="kinect3d/${nodelet}")
+  add_dependencies(${name} kinect3d_nodelets)  # loaded at run time through pluginlib
+  target_link_libraries(${name} ${catkin_LIBRARIES})
   install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endfunction()
-# capture stage
-foreach(node driver view_selector segmentation)
-  kinect3d_node(${node} kinect3d_capture)
-endforeach()
-# denoise stage
-kinect3d_node(denoise kinect3d_denoise ${PROJECT_NAME}_gencfg)
-kinect3d_node(superres kinect3d_denoise)
-# registration stage
-kinect3d_node(pairwise_registration kinect3d_registration)
-kinect3d_node(global_alignment kinect3d_registration)
-# modeling stage
-kinect3d_node(modeling kinect3d_modeling)
+kinect3d_stage_node(view_selector ViewSelectorNodelet)
+kinect3d_stage_node(segmentation SegmentationNodelet)
+kinect3d_stage_node(denoise DenoiseNodelet)
+kinect3d_stage_node(superres SuperresNodelet)
+kinect3d_stage_node(pairwise_registration PairwiseRegistrationNodelet)
+kinect3d_stage_node(global_alignment GlobalAlignmentNodelet)
+kinect3d_stage_node(modeling ModelingNodelet)
+
+# The driver (capture stage) is a device node of its own.
+add_executable(driver nodes/driver_node.cpp)
+add_dependencies(driver ${PROJECT_NAME}_generate_messages_cpp)
+target_link_libraries(driver kinect3d_ros kinect3d_capture ${catkin_LIBRARIES})
+install(TARGETS driver RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(TARGETS kinect3d_ros kinect3d_cli
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

@@ -47,6 +47,7 @@ add_dependencies(replay_pipeline_test kinect3d_cli view_selector segmentation de
   global_alignment modeling ${PROJECT_NAME}_generate_messages_cpp)
 target_link_libraries(replay_pipeline_test kinect3d_capture ${catkin_LIBRARIES})
 add_rostest(replay_pipeline.test DEPENDENCIES replay_pipeline_test)
+add_rostest(replay_pipeline.test ARGS manager:=kinect3d_manager DEPENDENCIES replay_pipeline_test kinect3d_nodelets)
 
 # bad input: every view-processing node rejects each malformed view by name and keeps the good ones.
 catkin_add_executable_with_gtest(bad_input_test bad_input_test.cpp EXCLUDE_FROM_ALL)
@@ -61,6 +62,41 @@ target_include_directories(modeling_shutdown_test PRIVATE ${catkin_INCLUDE_DIRS}
 add_dependencies(modeling_shutdown_test modeling ${PROJECT_NAME}_generate_messages_cpp)
 target_link_libraries(modeling_shutdown_test kinect3d_registration kinect3d_capture ${catkin_LIBRARIES})
 add_rostest(modeling_shutdown.test DEPENDENCIES modeling_shutdown_test)
+
+# no view dropped between stages: a bag played at rate 4 with a CPU hog beside the stages; every view taken reaches
+# the model and model/status accounts for each.
+catkin_add_executable_with_gtest(views_kept_test views_kept_test.cpp EXCLUDE_FROM_ALL)
+target_include_directories(views_kept_test PRIVATE ${catkin_INCLUDE_DIRS})
+add_dependencies(views_kept_test kinect3d_cli view_selector segmentation denoise superres pairwise_registration
+  global_alignment modeling ${PROJECT_NAME}_generate_messages_cpp)
+target_link_libraries(views_kept_test ${catkin_LIBRARIES})
+add_rostest(views_kept.test DEPENDENCIES views_kept_test)
+# the same with the stages as nodelets in one manager (pipeline.launch.xml manager:=)
+add_rostest(views_kept.test ARGS manager:=kinect3d_manager DEPENDENCIES views_kept_test kinect3d_nodelets)
+
+# faults mid-scan: denoise and then pairwise_registration killed during a replay; the respawned graph builds the model
+# with the views registered before and after, in one object frame, and model/status names the views lost.
+catkin_add_executable_with_gtest(faults_test faults_test.cpp EXCLUDE_FROM_ALL)
+target_include_directories(faults_test PRIVATE ${catkin_INCLUDE_DIRS})
+add_dependencies(faults_test kinect3d_cli view_selector segmentation denoise superres pairwise_registration
+  global_alignment modeling ${PROJECT_NAME}_generate_messages_cpp)
+target_link_libraries(faults_test kinect3d_capture ${catkin_LIBRARIES})
+add_rostest(faults.test DEPENDENCIES faults_test)
+
+# Ctrl-C on roslaunch during a scan (the whole replay.launch) writes what was built.
+catkin_add_gtest(kinect3d_launch_sigint_test ../kinect3d_capture/test/test_main.cpp launch_sigint_test.cpp)
+target_compile_definitions(kinect3d_launch_sigint_test PRIVATE KINECT3D_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(kinect3d_launch_sigint_test kinect3d_cli view_selector segmentation denoise superres
+  pairwise_registration global_alignment modeling)
+
+# rviz with launch/config/kinect3d.rviz on Xvfb watches a replayed scan: alive to the end, the model drawn where it
+# projects (screenshots with ImageMagick's import; skips where Xvfb cannot start).
+catkin_add_executable_with_gtest(rviz_replay_test rviz_replay_test.cpp EXCLUDE_FROM_ALL)
+target_include_directories(rviz_replay_test PRIVATE ${catkin_INCLUDE_DIRS})
+add_dependencies(rviz_replay_test kinect3d_cli view_selector segmentation denoise superres pairwise_registration
+  global_alignment modeling ${PROJECT_NAME}_generate_messages_cpp)
+target_link_libraries(rviz_replay_test kinect3d_capture ${catkin_LIBRARIES})
+add_rostest(rviz_replay.test DEPENDENCIES rviz_replay_test)
 
 # every launch file parses and names packages and node types that exist (args without defaults, such as
 # replay.launch's bag, are the user's to give)

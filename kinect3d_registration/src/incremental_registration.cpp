@@ -133,6 +133,27 @@ void IncrementalRegistration::merge(const RGBDFrame& frame, const RegisteredView
   ++merged_;
 }
 
+void IncrementalRegistration::restoreView(const RegisteredViewResult& view, const RGBDFrame* frame) {
+  const std::string what = "restoring view " + std::to_string(view.view_id) + ": ";
+  if (!view.cloud || view.cloud->empty()) throw InputError(what + "no cloud");
+  if (previous_ && view.view_id <= previous_->view_id)
+    throw InputError(what + "not after the last merged view " + std::to_string(previous_->view_id));
+  if (previous_) {  // the turn prior, as addView accumulates it for an accepted view
+    const Eigen::Matrix4d relative = previous_->pose.inverse() * view.pose;
+    const double turn_deg = Eigen::AngleAxisd(Eigen::Matrix3d(relative.topLeftCorner<3, 3>())).angle() * 180.0 / M_PI;
+    turn_sum_deg_ += turn_deg / static_cast<double>(view.view_id - previous_->view_id);
+    ++turn_count_;
+  }
+  SiftFeatures features;
+  const auto& P = parameters_;
+  const bool want_sift = (P.coarse == CoarseMethod::kSift || P.fine == FineMethod::kIcpSift);
+  if (view.features)
+    features = *view.features;
+  else if (frame && want_sift && frame->hasColor())
+    matcher_.extract(*frame, features);
+  merge(frame ? *frame : RGBDFrame{}, view, std::move(features));
+}
+
 void IncrementalRegistration::addView(const RGBDFrame& frame, RegisteredViewResult& view) {
   const auto start = std::chrono::steady_clock::now();
   const auto& P = parameters_;

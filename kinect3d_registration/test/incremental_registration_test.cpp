@@ -268,3 +268,69 @@ TEST(IncrementalRegistration, SiftConsensusOnABoxShowingOneFaceIsNotRefusedAsUnc
     EXPECT_LT(out.rotation_error_deg[k], 1.0) << "view " << k;
   }
 }
+
+// A process started mid-scan continues the object frame from the views registered before it: view 3
+// registered after restoring views 0-2 (their clouds and poses, and their frames for the SIFT step)
+// lands where the uninterrupted scan puts it, near the truth.
+TEST(IncrementalRegistration, RestoredViewsContinueTheSameObjectFrame) {
+  const TurntableScene scene;
+  const ScanOutcome full = scan(scene, 4, 24.0, {});
+  ASSERT_TRUE(full.views[3].result.success) << full.views[3].result.status;
+  IncrementalRegistration restarted;
+  for (int k = 0; k < 3; ++k) {
+    RegisteredViewResult kept;
+    kept.view_id = full.views[k].view_id;
+    kept.pose = full.views[k].pose;
+    kept.cloud = full.views[k].cloud;                                                // what modeling holds: no features
+    const RGBDFrame frame = kinect3d_test::renderTurntableView(scene, k * 24.0, k);  // the node's saved input
+    restarted.restoreView(kept, &frame);
+  }
+  EXPECT_EQ(restarted.mergedViews(), 3u);
+  EXPECT_EQ(restarted.lastViewId(), 2u);
+  RegisteredViewResult v;
+  restarted.addView(kinect3d_test::renderTurntableView(scene, 3 * 24.0, 3), v);
+  ASSERT_TRUE(v.result.success) << v.result.status;
+  double deg, m;
+  kinect3d_test::poseError(v.pose, full.views[3].pose, scene.centre(), deg, m);
+  EXPECT_LT(deg, 0.5);
+  EXPECT_LT(m, 0.002);
+  const Eigen::Matrix4d truth = scene.pose(0.0).inverse() * scene.pose(3 * 24.0);
+  kinect3d_test::poseError(v.pose, truth, scene.centre(), deg, m);
+  EXPECT_LT(deg, 1.5);
+  // Without the restore, the same view would define a new object frame (identity pose).
+  IncrementalRegistration fresh;
+  RegisteredViewResult first;
+  fresh.addView(kinect3d_test::renderTurntableView(scene, 3 * 24.0, 3), first);
+  EXPECT_TRUE(first.pose.isIdentity());
+  kinect3d_test::poseError(first.pose, truth, scene.centre(), deg, m);
+  EXPECT_GT(deg, 60.0);
+}
+
+TEST(IncrementalRegistration, RestoreRejectsViewsOutOfOrder) {
+  const ScanOutcome full = scan(TurntableScene{}, 2, 24.0, {});
+  IncrementalRegistration restarted;
+  RegisteredViewResult kept = full.views[1];
+  restarted.restoreView(kept);
+  EXPECT_THROW(restarted.restoreView(kept), InputError);
+  RegisteredViewResult empty;
+  empty.view_id = 5;
+  EXPECT_THROW(restarted.restoreView(empty), InputError);
+}
+
+// Without the frames (clouds and poses only), the textured cylinder's next view has no SIFT reference and
+// geometry cannot fix its pose: registration says so rather than guessing.
+TEST(IncrementalRegistration, RestoredCloudsAloneLeaveASymmetricObjectUnregistered) {
+  const TurntableScene scene;
+  const ScanOutcome full = scan(scene, 3, 24.0, {});
+  IncrementalRegistration restarted;
+  for (int k = 0; k < 3; ++k) {
+    RegisteredViewResult kept;
+    kept.view_id = full.views[k].view_id;
+    kept.pose = full.views[k].pose;
+    kept.cloud = full.views[k].cloud;
+    restarted.restoreView(kept);
+  }
+  RegisteredViewResult v;
+  restarted.addView(kinect3d_test::renderTurntableView(scene, 3 * 24.0, 3), v);
+  EXPECT_FALSE(v.result.success) << "registered without texture references: " << v.result.status;
+}

@@ -10,7 +10,8 @@ neighbours: 4                    # posegraph: edges to this many nearest views i
 robust_loss: cauchy              # posegraph edge loss: cauchy | huber | none
 frames_topic: superres           # kinect3d/RGBDView whose colour gives the SIFT pairs of the loop edge
 use_sift: true                   # false: geometry only (no SIFT features extracted from frames_topic)
-settle_time: 3.0                 # s after scan/complete and the last registered view before aligning
+settle_time: 3.0                 # s of quiet after scan/complete before aligning, when no scan/taken count came
+missing_timeout: 60.0            # s after the last view: align without views taken that never arrived (lost)
 overlap_distance: 0.006          # m: a point overlaps another view when it has a point this close (f_ij)
 min_overlap: 0.2                 # threshold of Algorithm 3.1 step 2
 min_loop_fraction: 0.5           # the loop pair spans at least this fraction of the views (one 360 deg turn)

@@ -3,6 +3,8 @@
 # The same names are `kinect3d register` options.
 input_topic: superres          # kinect3d/RGBDView input (superres -> here; use denoised/segmented to skip stages)
 publish_camera_tf: true        # live camera pose on /tf at each registered view's stamp: object -> root of the camera's tf tree (camera_link)
+recover_wait: 2.0              # s to wait at start for modeling's model/registered_views (a respawn mid-scan continues the scan); 0: never
+state_dir: ""                  # where the input views of the last merged views are saved for a respawn ("": $ROS_HOME/kinect3d/pairwise_registration_state)
 target: model                  # model (combined cloud of the views so far, as the thesis) | previous (view-to-view)
 coarse: sift                   # sift (SIFT + RANSAC, 3.2.2.1) | fpfh (geometry only) | none (start from the previous pose)
 fine: icp-sift                 # icp-sift (ICP with the SIFT term, 3.2.2.2) | icp (point-to-point, eqs. 3.1-3.2) | point-to-plane

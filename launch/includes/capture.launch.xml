@@ -13,7 +13,7 @@
   <arg name="depth_camera_info" default="" doc="camera_info YAML of the depth camera (freenect registration)"/>
   <arg name="wait_for_subscribers" default="false" doc="hold the stream until the driver topics have subscribers"/>
 
-  <node pkg="kinect3d" type="driver" name="driver" output="screen" required="true">
+  <node pkg="kinect3d" type="driver" name="driver" output="screen" respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find kinect3d)/launch/config/driver.yaml"/>
     <param name="backend" value="$(arg backend)"/>
     <param name="device" value="$(arg device)"/>

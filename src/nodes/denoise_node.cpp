@@ -15,37 +15,32 @@
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
 #include <boost/any.hpp>
+#include <pluginlib/class_list_macros.hpp>
 
 #include "kinect3d/DenoiseConfig.h"
 #include "kinect3d/RGBDView.h"
 #include "kinect3d_capture/error.h"
 #include "kinect3d_denoise/depth_denoiser.h"
 #include "ros/conversions.h"
+#include "ros/stage.h"
 #include "ros/view_guard.h"
 
 namespace {
 
-class DenoiseNode {
+class DenoiseNode : public kinect3d::ros_stage::Stage {
  public:
-  DenoiseNode() : pnh_("~") {
+  DenoiseNode(const ros::NodeHandle& nh, const ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh) {
     kinect3d::DepthDenoiserParams p;
     std::string method;
     pnh_.param<std::string>("method", method, kinect3d::toString(p.method));
     p.method = kinect3d::denoiseMethodFromString(method);
     std::ostringstream log;
-    for (const kinect3d::DenoiseParamRef& ref : kinect3d::denoiseParamTable(p)) {
-      if (auto* d = std::get_if<double*>(&ref.value))
-        pnh_.param(ref.name, **d, **d), log << ", " << ref.name << " " << **d;
-      if (auto* i = std::get_if<int*>(&ref.value))
-        pnh_.param(ref.name, **i, **i), log << ", " << ref.name << " " << **i;
-      if (auto* b = std::get_if<bool*>(&ref.value))
-        pnh_.param(ref.name, **b, **b), log << ", " << ref.name << " " << **b;
-    }
+    kinect3d::ros_stage::loadParamTable(pnh_, kinect3d::denoiseParamTable(p), log);
     pnh_.param<std::string>("depth_encoding", depth_encoding_, "32FC1");
     params_ = p;
 
-    sub_ = nh_.subscribe("segmented", 5, &DenoiseNode::onView, this);
-    pub_ = nh_.advertise<kinect3d::RGBDView>("denoised", 5);
+    sub_ = nh_.subscribe("segmented", kinect3d::ros_conversions::kViewQueueSize, &DenoiseNode::onView, this);
+    pub_ = nh_.advertise<kinect3d::RGBDView>("denoised", kinect3d::ros_conversions::kViewQueueSize);
     depth_pub_ = nh_.advertise<sensor_msgs::Image>("denoise/depth", 2);
     edges_pub_ = nh_.advertise<sensor_msgs::Image>("denoise/edges", 2);
     ROS_INFO_STREAM("denoise: " << sub_.getTopic() << " -> " << pub_.getTopic() << " (debug " << depth_pub_.getTopic()
@@ -53,9 +48,8 @@ class DenoiseNode {
                                 << ", depth_encoding " << depth_encoding_);
 
     reconfigure_.setCallback([this](kinect3d::DenoiseConfig& config, uint32_t) { onReconfigure(config); });
-    updater_.setHardwareID("denoise");
-    updater_.add("depth denoising", this, &DenoiseNode::diagnose);
-    timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.update(); });
+    diagnostics_ = std::make_unique<kinect3d::ros_stage::StageDiagnostics>(nh_, pnh_, "denoise", "depth denoising",
+                                                                           this, &DenoiseNode::diagnose);
   }
 
  private:
@@ -101,7 +95,8 @@ class DenoiseNode {
     cv::Mat edges;
     const bool want_edges = edges_pub_.getNumSubscribers() > 0;
     const auto t0 = std::chrono::steady_clock::now();
-    if (!kinect3d::ros_conversions::guardView("denoise", msg->view_id, sub_.getTopic(), [&] {
+    flow_.arrived(msg->view_id, sub_.getTopic());
+    if (!flow_.process(msg->view_id, msg->header, sub_.getTopic(), [&] {
           in = kinect3d::ros_conversions::frameFromView(*msg);
           denoiser_.setParams(params);  // one denoiser for the stream: its buffers are kept across views
           denoiser_.compute(in, out, want_edges ? &edges : nullptr);
@@ -132,22 +127,22 @@ class DenoiseNode {
       stat.summary(diagnostic_msgs::DiagnosticStatus::OK, views_ ? "denoising" : "waiting for views");
     stat.add("method", kinect3d::toString(params_.method));
     stat.add("views", views_.load());
-    stat.add("rejected", errors_.load());
     stat.add("last ms", last_ms_);
     stat.add("last stamp", last_stamp_.toSec());
     stat.add("hole fraction in", holes_in_);
     stat.add("hole fraction out", holes_out_);
+    flow_.diagnose(stat);
   }
 
   ros::NodeHandle nh_, pnh_;
+  kinect3d::ros_conversions::ViewFlow flow_{nh_, "denoise"};
   kinect3d::DepthDenoiserParams params_;
   kinect3d::DepthDenoiser denoiser_;  ///< used by onView only (one callback thread)
   std::string depth_encoding_;
   ros::Subscriber sub_;
   ros::Publisher pub_, depth_pub_, edges_pub_;
   dynamic_reconfigure::Server<kinect3d::DenoiseConfig> reconfigure_{pnh_};
-  diagnostic_updater::Updater updater_;
-  ros::WallTimer timer_;
+  std::unique_ptr<kinect3d::ros_stage::StageDiagnostics> diagnostics_;
   std::atomic<size_t> views_{0}, errors_{0};
   std::mutex mutex_;
   double last_ms_ = 0, holes_in_ = 0, holes_out_ = 0;
@@ -156,14 +151,4 @@ class DenoiseNode {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  ros::init(argc, argv, "denoise");
-  try {
-    DenoiseNode node;
-    ros::spin();
-  } catch (const kinect3d::InputError& e) {
-    ROS_FATAL_STREAM(e.what());
-    return 1;
-  }
-  return 0;
-}
+KINECT3D_STAGE(DenoiseNode, DenoiseNodelet)

@@ -1,8 +1,10 @@
 // global_alignment: thesis 3.2.3 once a scan is complete. Collects the kinect3d/RegisteredView
 // messages of `registration/views` (clouds and pairwise poses) and the SIFT features of the processed
 // colour views of `frames_topic` (for the SIFT pairs of the loop edge; only the features are kept, not
-// the images); when `scan/complete` has arrived and no
-// registered view has come for `settle_time` seconds (registration lags the capture), or on the
+// the images); when `scan/complete` has arrived and every view taken (`scan/taken`) has come on
+// `registration/views` or was announced on `scan/rejected` (registration lags the capture, and views
+// are queued, not dropped), or when views are still missing `missing_timeout` seconds after the last
+// one came (they were lost: a stage was killed mid-view; the warning names them), or on the
 // `alignment/run` service, it detects the loop closure (Algorithm 3.1), distributes the loop's error
 // (eqs. 3.3-3.4, kinect3d_registration/global_alignment.h) and publishes the corrected poses of the
 // registered views on `alignment/poses` (kinect3d/ViewPoses, latched, final = true). Without a loop
@@ -13,30 +15,37 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <pcl_conversions/pcl_conversions.h>
 #include <ros/ros.h>
 #include <std_msgs/Empty.h>
+#include <std_msgs/UInt32.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_eigen/tf2_eigen.h>
+#include <pluginlib/class_list_macros.hpp>
 
 #include "kinect3d/RGBDView.h"
 #include "kinect3d/RegisteredView.h"
 #include "kinect3d/ViewPoses.h"
+#include "kinect3d/ViewRejected.h"
 #include "kinect3d_capture/error.h"
 #include "kinect3d_registration/global_alignment.h"
 #include "ros/conversions.h"
+#include "ros/stage.h"
+#include "ros/view_guard.h"
 
 namespace {
 
-class GlobalAlignmentNode {
+class GlobalAlignmentNode : public kinect3d::ros_stage::Stage {
  public:
-  GlobalAlignmentNode() : pnh_("~") {
+  GlobalAlignmentNode(const ros::NodeHandle& nh, const ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh) {
     kinect3d::GlobalAlignmentParameters& p = parameters_;
     pnh_.param<std::string>("frames_topic", frames_topic_, "superres");
     pnh_.param("use_sift", use_sift_, true);
     pnh_.param("settle_time", settle_time_, 3.0);
+    pnh_.param("missing_timeout", missing_timeout_, 60.0);
     pnh_.param("overlap_distance", p.loop.overlap_distance, p.loop.overlap_distance);
     pnh_.param("min_overlap", p.loop.min_overlap, p.loop.min_overlap);
     pnh_.param("min_loop_fraction", p.loop.min_loop_fraction, p.loop.min_loop_fraction);
@@ -63,24 +72,29 @@ class GlobalAlignmentNode {
     if (settle_time_ < 0.0) throw kinect3d::InputError("global_alignment: settle_time must be >= 0");
     if (p.max_iterations < 1) throw kinect3d::InputError("global_alignment: max_iterations must be >= 1");
 
-    views_sub_ = nh_.subscribe("registration/views", 100, &GlobalAlignmentNode::onRegisteredView, this);
-    if (use_sift_) frames_sub_ = nh_.subscribe(frames_topic_, 20, &GlobalAlignmentNode::onFrame, this);
+    views_sub_ = nh_.subscribe("registration/views", kinect3d::ros_conversions::kViewQueueSize,
+                               &GlobalAlignmentNode::onRegisteredView, this);
+    if (use_sift_)
+      frames_sub_ =
+          nh_.subscribe(frames_topic_, kinect3d::ros_conversions::kViewQueueSize, &GlobalAlignmentNode::onFrame, this);
+    taken_sub_ = nh_.subscribe("scan/taken", 1, &GlobalAlignmentNode::onTaken, this);
+    rejected_sub_ = nh_.subscribe("scan/rejected", 100, &GlobalAlignmentNode::onRejected, this);
     complete_sub_ = nh_.subscribe("scan/complete", 1, &GlobalAlignmentNode::onComplete, this);
     poses_pub_ = nh_.advertise<kinect3d::ViewPoses>("alignment/poses", 1, true);
     run_srv_ = nh_.advertiseService("alignment/run", &GlobalAlignmentNode::onRun, this);
-    ROS_INFO_STREAM("global_alignment: " << views_sub_.getTopic() << (use_sift_ ? " + " + frames_sub_.getTopic() : "")
-                                         << " on " << complete_sub_.getTopic() << " -> " << poses_pub_.getTopic()
-                                         << "; settle_time " << settle_time_ << " s, use_sift " << use_sift_
-                                         << ", method " << method << ", motion " << motion << ", turntable_step_deg "
-                                         << p.turntable_step_deg << ", neighbours " << p.posegraph.neighbours
-                                         << ", robust_loss " << loss << ", overlap_distance " << p.loop.overlap_distance
-                                         << ", min_overlap " << p.loop.min_overlap << ", min_loop_fraction "
-                                         << p.loop.min_loop_fraction << ", max_iterations " << p.max_iterations
-                                         << ", min_fitness " << p.min_fitness << ", max_rmse " << p.max_rmse
-                                         << ", max_correction_deg " << p.max_correction_deg
-                                         << ", max_correction_translation " << p.max_correction_translation);
-    updater_.setHardwareID("global_alignment");
-    updater_.add("global alignment", this, &GlobalAlignmentNode::diagnose);
+    ROS_INFO_STREAM(
+        "global_alignment: " << views_sub_.getTopic() << (use_sift_ ? " + " + frames_sub_.getTopic() : "") << " on "
+                             << complete_sub_.getTopic() << " -> " << poses_pub_.getTopic() << "; settle_time "
+                             << settle_time_ << " s, missing_timeout " << missing_timeout_ << " s, use_sift "
+                             << use_sift_ << ", method " << method << ", motion " << motion << ", turntable_step_deg "
+                             << p.turntable_step_deg << ", neighbours " << p.posegraph.neighbours << ", robust_loss "
+                             << loss << ", overlap_distance " << p.loop.overlap_distance << ", min_overlap "
+                             << p.loop.min_overlap << ", min_loop_fraction " << p.loop.min_loop_fraction
+                             << ", max_iterations " << p.max_iterations << ", min_fitness " << p.min_fitness
+                             << ", max_rmse " << p.max_rmse << ", max_correction_deg " << p.max_correction_deg
+                             << ", max_correction_translation " << p.max_correction_translation);
+    diagnostics_ = std::make_unique<kinect3d::ros_stage::StageDiagnostics>(
+        nh_, pnh_, "global_alignment", "global alignment", this, &GlobalAlignmentNode::diagnose);
     timer_ = nh_.createWallTimer(ros::WallDuration(0.5), [this](const ros::WallTimerEvent&) { onTimer(); });
   }
 
@@ -95,6 +109,7 @@ class GlobalAlignmentNode {
     ROS_INFO("global_alignment: view 0 again: a new scan starts");
     views_.clear();
     features_.clear();
+    rejected_.clear();
     complete_ = done_ = false;
   }
 
@@ -140,6 +155,25 @@ class GlobalAlignmentNode {
     features_[msg->view_id] = features;
   }
 
+  void onTaken(const std_msgs::UInt32::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    taken_ = msg->data;
+  }
+
+  void onRejected(const kinect3d::ViewRejected::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    rejected_.insert(msg->view_id);
+    last_view_ = ros::WallTime::now();
+  }
+
+  /// Views taken that neither arrived nor were announced rejected; mutex_ held.
+  std::vector<uint32_t> outstanding() const {
+    std::vector<uint32_t> ids;
+    for (uint32_t id = 0; id < taken_; ++id)
+      if (!views_.count(id) && !rejected_.count(id)) ids.push_back(id);
+    return ids;
+  }
+
   void onComplete(const std_msgs::Empty::ConstPtr&) {
     std::lock_guard<std::mutex> lock(mutex_);
     complete_ = true;
@@ -151,10 +185,25 @@ class GlobalAlignmentNode {
   void onTimer() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (!complete_ || done_ || (ros::WallTime::now() - last_view_).toSec() < settle_time_) return;
+      if (!complete_ || done_) return;
+      const double idle = (ros::WallTime::now() - last_view_).toSec();
+      const std::vector<uint32_t> missing = outstanding();
+      if (taken_ == 0) {  // no scan/taken (views fed by hand): registration has settled when it is quiet
+        if (idle < settle_time_) return;
+      } else if (!missing.empty()) {
+        if (idle < missing_timeout_) return;  // still queued in a stage: views are held, not dropped
+        std::string ids;
+        for (uint32_t id : missing) ids += (ids.empty() ? "" : ", ") + std::to_string(id);
+        ROS_WARN_STREAM("global_alignment: " << missing.size() << " of " << taken_ << " views taken never reached "
+                                             << views_sub_.getTopic() << " nor " << rejected_sub_.getTopic() << " in "
+                                             << missing_timeout_ << " s (lost between stages): " << ids
+                                             << "; aligning the " << views_.size() << " that did");
+      } else if (idle < 0.5) {
+        return;  // every view is accounted for; a moment for the last frames' SIFT features
+      }
     }
     run();
-    updater_.update();
+    diagnostics_->update();
   }
 
   bool onRun(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
@@ -242,6 +291,9 @@ class GlobalAlignmentNode {
     else
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no loop closure: pairwise poses published");
     stat.add("views", views_.size());
+    stat.add("views taken", taken_);
+    stat.add("rejected upstream", rejected_.size());
+    stat.add("outstanding", outstanding().size());
     stat.add("views with SIFT features", features_.size());
     stat.add("published poses", published_);
     stat.add("last status", last_status_);
@@ -252,11 +304,13 @@ class GlobalAlignmentNode {
   kinect3d::GlobalAlignmentParameters parameters_;
   std::string frames_topic_;
   bool use_sift_ = true;
-  double settle_time_ = 3.0;
-  ros::Subscriber views_sub_, frames_sub_, complete_sub_;
+  double settle_time_ = 3.0, missing_timeout_ = 60.0;
+  ros::Subscriber views_sub_, frames_sub_, complete_sub_, taken_sub_, rejected_sub_;
+  uint32_t taken_ = 0;
+  std::set<uint32_t> rejected_;
   ros::Publisher poses_pub_;
   ros::ServiceServer run_srv_;
-  diagnostic_updater::Updater updater_;
+  std::unique_ptr<kinect3d::ros_stage::StageDiagnostics> diagnostics_;
   ros::WallTimer timer_;
   std::mutex mutex_;
   std::map<uint32_t, View> views_;
@@ -270,14 +324,4 @@ class GlobalAlignmentNode {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  ros::init(argc, argv, "global_alignment");
-  try {
-    GlobalAlignmentNode node;
-    ros::spin();
-  } catch (const kinect3d::InputError& e) {
-    ROS_FATAL_STREAM(e.what());
-    return 1;
-  }
-  return 0;
-}
+KINECT3D_STAGE(GlobalAlignmentNode, GlobalAlignmentNodelet)

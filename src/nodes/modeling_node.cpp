@@ -7,36 +7,45 @@
 // and poses.txt, DESIGN.md section 4) and publishes `model/cloud`, `model/mesh` (Marker
 // TRIANGLE_LIST with vertex colours) and `model/status` (kinect3d/ModelStatus, latched). On shutdown,
 // views received since the last build are built and written, so nothing captured is lost.
-// Parameters: launch/config/modeling.yaml.
+// model/status and /diagnostics account for every view taken (`scan/taken`): in the model, not
+// registered, rejected by a stage (`scan/rejected`) or missing (lost between stages); a model missing
+// views is "incomplete", never "done" as if it were the scan. Parameters: launch/config/modeling.yaml.
 #include <chrono>
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <set>
 
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <pcl/common/transforms.h>
 #include <pcl_conversions/pcl_conversions.h>
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
+#include <std_msgs/UInt32.h>
 #include <tf2_eigen/tf2_eigen.h>
 #include <visualization_msgs/Marker.h>
+#include <pluginlib/class_list_macros.hpp>
 
 #include "kinect3d/BuildModel.h"
 #include "kinect3d/ModelStatus.h"
 #include "kinect3d/RegisteredView.h"
+#include "kinect3d/RegisteredViews.h"
 #include "kinect3d/ViewPoses.h"
+#include "kinect3d/ViewRejected.h"
 #include "kinect3d_capture/error.h"
 #include "kinect3d_capture/trajectory.h"
 #include "kinect3d_modeling/model_builder.h"
 #include "kinect3d_modeling/model_writer.h"
+#include "ros/stage.h"
+#include "ros/view_guard.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-class ModelingNode {
+class ModelingNode : public kinect3d::ros_stage::Stage {
  public:
-  ModelingNode() : pnh_("~") {
+  ModelingNode(const ros::NodeHandle& nh, const ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh) {
     kinect3d::ModelBuilderParameters& p = builder_parameters_;
     pnh_.param<std::string>(
         "output_dir", output_dir_,
@@ -68,12 +77,16 @@ class ModelingNode {
     }
     if (p.fusion_voxel < 0.f) throw kinect3d::InputError("modeling: fusion_voxel must be >= 0 (0 = automatic)");
 
-    views_sub_ = nh_.subscribe("registration/views", 100, &ModelingNode::onView, this);
+    views_sub_ =
+        nh_.subscribe("registration/views", kinect3d::ros_conversions::kViewQueueSize, &ModelingNode::onView, this);
+    taken_sub_ = nh_.subscribe("scan/taken", 1, &ModelingNode::onTaken, this);
+    rejected_sub_ = nh_.subscribe("scan/rejected", 100, &ModelingNode::onRejected, this);
     poses_sub_ = nh_.subscribe("alignment/poses", 1, &ModelingNode::onPoses, this);
     cloud_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("model/cloud", 1, true);
     mesh_pub_ = nh_.advertise<visualization_msgs::Marker>("model/mesh", 1, true);
     status_pub_ = nh_.advertise<kinect3d::ModelStatus>("model/status", 1, true);
     build_srv_ = nh_.advertiseService("model/build", &ModelingNode::onBuild, this);
+    views_srv_ = nh_.advertiseService("model/registered_views", &ModelingNode::onRegisteredViews, this);
     std::string formats;
     for (const auto& f : formats_) formats += (formats.empty() ? "" : ",") + f;
     ROS_INFO_STREAM(
@@ -85,13 +98,12 @@ class ModelingNode {
                      << p.mls_polynomial_order << ", mesh_max_edge " << p.mesh_max_edge << ", mesh_mu " << p.mesh_mu
                      << ", outlier_neighbours " << p.outlier_neighbours << ", outlier_stddev " << p.outlier_stddev);
     publishStatus("waiting", "waiting for registered views");
-    updater_.setHardwareID("modeling");
-    updater_.add("model building", this, &ModelingNode::diagnose);
-    timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.update(); });
+    diagnostics_ = std::make_unique<kinect3d::ros_stage::StageDiagnostics>(nh_, pnh_, "modeling", "model building",
+                                                                           this, &ModelingNode::diagnose);
   }
 
   /// Called after ros::spin() returns: builds and writes what arrived since the last build.
-  void finish() {
+  void finish() override {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!save_on_shutdown_ || !changed_ || views_.empty()) return;
     ROS_INFO_STREAM("modeling: shutting down with " << views_.size() << " views not yet built; building and writing");
@@ -106,12 +118,23 @@ class ModelingNode {
     double stamp = 0.0;
   };
 
+  void onTaken(const std_msgs::UInt32::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    taken_ = msg->data;
+  }
+
+  void onRejected(const kinect3d::ViewRejected::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    rejected_.insert(msg->view_id);
+  }
+
   void onView(const kinect3d::RegisteredView::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (msg->view_id == 0 && final_) {
       ROS_INFO("modeling: view 0 again: a new scan starts");
       views_.clear();
       unregistered_.clear();
+      rejected_.clear();
       final_ = false;
     }
     View v;
@@ -163,6 +186,27 @@ class ModelingNode {
       std::string message;
       build(output_dir_, formats_, true, message);
     }
+  }
+
+  // The scan so far, for a respawned pairwise_registration (kinect3d/RegisteredViews).
+  bool onRegisteredViews(kinect3d::RegisteredViews::Request&, kinect3d::RegisteredViews::Response& res) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& [id, v] : views_) {
+      kinect3d::RegisteredView out;
+      out.header.stamp = ros::Time(v.stamp);
+      out.header.frame_id = "object";
+      out.view_id = id;
+      pcl::toROSMsg(*v.cloud, out.cloud);
+      out.cloud.header.stamp = out.header.stamp;
+      out.cloud.header.frame_id = "kinect3d_view_" + std::to_string(id);
+      out.pose = tf2::toMsg(Eigen::Isometry3d(v.pose));
+      out.result.source_view = id;
+      out.result.success = true;
+      out.result.status = "held by modeling";
+      res.views.push_back(out);
+    }
+    res.final = final_;
+    return true;
   }
 
   bool onBuild(kinect3d::BuildModel::Request& req, kinect3d::BuildModel::Response& res) {
@@ -220,11 +264,40 @@ class ModelingNode {
       if (publish) publishStatus("failed", message);
       return false;
     }
+    const bool complete = account(message);
     if (publish) {
       publishModel(model);
-      publishStatus("done", message);
+      publishStatus(complete ? "done" : "incomplete", message);
     }
     return true;
+  }
+
+  /// Fills the account of the views taken into status_ and `message`; false when views are missing. mutex_ held.
+  bool account(std::string& message) {
+    status_.views_taken = std::max<uint32_t>(taken_, views_.empty() ? 0 : views_.rbegin()->first + 1);
+    status_.unregistered_views.clear(), status_.rejected_views.clear(), status_.missing_views.clear();
+    const auto list = [](const std::vector<uint32_t>& ids) {
+      std::string s;
+      for (uint32_t id : ids) s += (s.empty() ? "" : ", ") + std::to_string(id);
+      return s;
+    };
+    for (uint32_t id = 0; id < status_.views_taken; ++id) {
+      if (views_.count(id)) continue;
+      if (unregistered_.count(id))
+        status_.unregistered_views.push_back(id);
+      else if (rejected_.count(id))
+        status_.rejected_views.push_back(id);
+      else
+        status_.missing_views.push_back(id);
+    }
+    message =
+        "model of " + std::to_string(views_.size()) + " of the " + std::to_string(status_.views_taken) + " views taken";
+    if (!status_.unregistered_views.empty()) message += "; not registered: " + list(status_.unregistered_views);
+    if (!status_.rejected_views.empty()) message += "; rejected by a stage: " + list(status_.rejected_views);
+    if (!status_.missing_views.empty()) message += "; missing (lost between stages): " + list(status_.missing_views);
+    if (!status_.missing_views.empty() || 2 * views_.size() < status_.views_taken)
+      ROS_WARN_STREAM("modeling: " << message);
+    return status_.missing_views.empty();
   }
 
   void publishProgress() {
@@ -298,9 +371,15 @@ class ModelingNode {
     std::lock_guard<std::mutex> lock(mutex_);
     if (status_.stage == "failed")
       stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "model not built: " + status_.message);
+    else if (status_.stage == "incomplete")
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, status_.message);
     else
       stat.summary(diagnostic_msgs::DiagnosticStatus::OK, status_.stage);
     stat.add("views", views_.size());
+    stat.add("views taken", status_.views_taken);
+    stat.add("not registered", status_.unregistered_views.size());
+    stat.add("rejected by a stage", status_.rejected_views.size());
+    stat.add("missing", status_.missing_views.size());
     stat.add("points", status_.points);
     stat.add("triangles", status_.triangles);
     stat.add("output_dir", output_dir_);
@@ -314,11 +393,12 @@ class ModelingNode {
   bool build_on_final_ = true, save_on_shutdown_ = true;
   double progress_voxel_ = 0.003;
   int marker_max_triangles_ = 300000;
-  ros::Subscriber views_sub_, poses_sub_;
+  ros::Subscriber views_sub_, poses_sub_, taken_sub_, rejected_sub_;
+  uint32_t taken_ = 0;
+  std::set<uint32_t> rejected_;  ///< views a stage announced on scan/rejected
   ros::Publisher cloud_pub_, mesh_pub_, status_pub_;
-  ros::ServiceServer build_srv_;
-  diagnostic_updater::Updater updater_;
-  ros::WallTimer timer_;
+  ros::ServiceServer build_srv_, views_srv_;
+  std::unique_ptr<kinect3d::ros_stage::StageDiagnostics> diagnostics_;
   std::mutex mutex_;
   std::map<uint32_t, View> views_;
   bool changed_ = false, final_ = false;
@@ -329,15 +409,4 @@ class ModelingNode {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  ros::init(argc, argv, "modeling");
-  try {
-    ModelingNode node;
-    ros::spin();
-    node.finish();
-  } catch (const kinect3d::InputError& e) {
-    ROS_FATAL_STREAM(e.what());
-    return 1;
-  }
-  return 0;
-}
+KINECT3D_STAGE(ModelingNode, ModelingNodelet)

@@ -10,18 +10,20 @@
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
+#include <pluginlib/class_list_macros.hpp>
 
 #include "kinect3d/RGBDView.h"
 #include "kinect3d_capture/error.h"
 #include "kinect3d_capture/green_screen_segmenter.h"
 #include "ros/conversions.h"
+#include "ros/stage.h"
 #include "ros/view_guard.h"
 
 namespace {
 
-class SegmentationNode {
+class SegmentationNode : public kinect3d::ros_stage::Stage {
  public:
-  SegmentationNode() : pnh_("~") {
+  SegmentationNode(const ros::NodeHandle& nh, const ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh) {
     kinect3d::GreenScreenSegmenter::Parameters p;
     pnh_.param("background_hue", p.background_hue, p.background_hue);
     pnh_.param("auto_hue", p.auto_hue, p.auto_hue);
@@ -42,8 +44,8 @@ class SegmentationNode {
     }
     segmenter_.setParameters(p);
 
-    sub_ = nh_.subscribe("views", 10, &SegmentationNode::onView, this);
-    pub_ = nh_.advertise<kinect3d::RGBDView>("segmented", 10);
+    sub_ = nh_.subscribe("views", kinect3d::ros_conversions::kViewQueueSize, &SegmentationNode::onView, this);
+    pub_ = nh_.advertise<kinect3d::RGBDView>("segmented", kinect3d::ros_conversions::kViewQueueSize);
     mask_pub_ = nh_.advertise<sensor_msgs::Image>("segmentation/mask", 2);
     overlay_pub_ = nh_.advertise<sensor_msgs::Image>("segmentation/overlay", 2);
     ROS_INFO_STREAM("segmentation: " << sub_.getTopic() << " -> " << pub_.getTopic() << " (debug "
@@ -55,16 +57,16 @@ class SegmentationNode {
                                      << ", largest_component " << p.largest_component << ", min_border_support "
                                      << p.min_border_support << ", on_failure " << on_failure_);
 
-    updater_.setHardwareID("segmentation");
-    updater_.add("green-screen segmentation", this, &SegmentationNode::diagnose);
-    timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.update(); });
+    diagnostics_ = std::make_unique<kinect3d::ros_stage::StageDiagnostics>(
+        nh_, pnh_, "segmentation", "green-screen segmentation", this, &SegmentationNode::diagnose);
   }
 
  private:
   void onView(const kinect3d::RGBDView::ConstPtr& msg) {
     kinect3d::RGBDFrame in, out;
     kinect3d::SegmentationResult result;
-    if (!kinect3d::ros_conversions::guardView("segmentation", msg->view_id, sub_.getTopic(), [&] {
+    flow_.arrived(msg->view_id, sub_.getTopic());
+    if (!flow_.process(msg->view_id, msg->header, sub_.getTopic(), [&] {
           in = kinect3d::ros_conversions::frameFromView(*msg);
           result = segmenter_.compute(in, out);
         })) {
@@ -81,7 +83,10 @@ class SegmentationNode {
       ROS_WARN_STREAM_THROTTLE(5.0, "segmentation: view "
                                         << msg->view_id << ": " << result.message << " ("
                                         << (on_failure_ == "pass" ? "passed on unsegmented" : "dropped") << ")");
-      if (on_failure_ == "drop") return;
+      if (on_failure_ == "drop") {
+        flow_.reject(msg->view_id, msg->header, "dropped (on_failure drop): " + result.message);
+        return;
+      }
     }
     pub_.publish(kinect3d::ros_conversions::viewFromFrame(out, msg->header, depth_encoding_));
     if (result.ok() && mask_pub_.getNumSubscribers() > 0) {
@@ -106,17 +111,17 @@ class SegmentationNode {
     }
     stat.add("views", views_.load());
     stat.add("not segmented", failures_.load());
-    stat.add("rejected", errors_.load());
     stat.add("last result", last_message_);
+    flow_.diagnose(stat);
   }
 
   ros::NodeHandle nh_, pnh_;
+  kinect3d::ros_conversions::ViewFlow flow_{nh_, "segmentation"};
   kinect3d::GreenScreenSegmenter segmenter_;
   std::string on_failure_, depth_encoding_;
   ros::Subscriber sub_;
   ros::Publisher pub_, mask_pub_, overlay_pub_;
-  diagnostic_updater::Updater updater_;
-  ros::WallTimer timer_;
+  std::unique_ptr<kinect3d::ros_stage::StageDiagnostics> diagnostics_;
   std::atomic<size_t> views_{0}, failures_{0}, errors_{0};
   std::mutex mutex_;
   std::string last_message_;
@@ -124,14 +129,4 @@ class SegmentationNode {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  ros::init(argc, argv, "segmentation");
-  try {
-    SegmentationNode node;
-    ros::spin();
-  } catch (const kinect3d::InputError& e) {
-    ROS_FATAL_STREAM(e.what());
-    return 1;
-  }
-  return 0;
-}
+KINECT3D_STAGE(SegmentationNode, SegmentationNodelet)

@@ -14,47 +14,44 @@
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
+#include <pluginlib/class_list_macros.hpp>
 
 #include "kinect3d/RGBDView.h"
 #include "kinect3d_capture/error.h"
 #include "kinect3d_denoise/depth_super_resolution.h"
 #include "ros/conversions.h"
+#include "ros/stage.h"
 #include "ros/view_guard.h"
 
 namespace {
 
-class SuperresNode {
+class SuperresNode : public kinect3d::ros_stage::Stage {
  public:
-  SuperresNode() : pnh_("~") {
+  SuperresNode(const ros::NodeHandle& nh, const ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh) {
     kinect3d::DepthSuperResolutionParams p;
     std::string method;
     pnh_.param<std::string>("method", method, kinect3d::toString(p.method));
     p.method = kinect3d::superResolutionMethodFromString(method);
     std::ostringstream log;
-    for (const kinect3d::SuperResolutionParamRef& ref : kinect3d::superResolutionParamTable(p)) {
-      if (auto* d = std::get_if<double*>(&ref.value))
-        pnh_.param(ref.name, **d, **d), log << ", " << ref.name << " " << **d;
-      if (auto* i = std::get_if<int*>(&ref.value))
-        pnh_.param(ref.name, **i, **i), log << ", " << ref.name << " " << **i;
-    }
+    kinect3d::ros_stage::loadParamTable(pnh_, kinect3d::superResolutionParamTable(p), log);
     if (p.factor != 1 && p.factor != 2 && p.factor != 4)
       throw kinect3d::InputError("superres: parameter factor must be 1, 2 or 4 (got " + std::to_string(p.factor) + ")");
     pnh_.param<std::string>("depth_encoding", depth_encoding_, "32FC1");
     params_ = p;
 
-    sub_ = nh_.subscribe("denoised", 5, &SuperresNode::onView, this);
-    pub_ = nh_.advertise<kinect3d::RGBDView>("superres", 5);
+    sub_ = nh_.subscribe("denoised", kinect3d::ros_conversions::kViewQueueSize, &SuperresNode::onView, this);
+    pub_ = nh_.advertise<kinect3d::RGBDView>("superres", kinect3d::ros_conversions::kViewQueueSize);
     depth_pub_ = nh_.advertise<sensor_msgs::Image>("superres/depth", 2);
     ROS_INFO_STREAM("superres: " << sub_.getTopic() << " -> " << pub_.getTopic() << " (debug " << depth_pub_.getTopic()
                                  << "); method " << method << log.str() << ", depth_encoding " << depth_encoding_);
 
-    updater_.setHardwareID("superres");
-    updater_.add("depth super-resolution", this, &SuperresNode::diagnose);
-    timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.update(); });
+    diagnostics_ = std::make_unique<kinect3d::ros_stage::StageDiagnostics>(
+        nh_, pnh_, "superres", "depth super-resolution", this, &SuperresNode::diagnose);
   }
 
  private:
   void onView(const kinect3d::RGBDView::ConstPtr& msg) {
+    flow_.arrived(msg->view_id, sub_.getTopic());
     if (params_.factor == 1) {  // pass through, untouched
       ++views_;
       pub_.publish(msg);
@@ -62,7 +59,7 @@ class SuperresNode {
     }
     kinect3d::RGBDFrame in, out;
     const auto t0 = std::chrono::steady_clock::now();
-    if (!kinect3d::ros_conversions::guardView("superres", msg->view_id, sub_.getTopic(), [&] {
+    if (!flow_.process(msg->view_id, msg->header, sub_.getTopic(), [&] {
           in = kinect3d::ros_conversions::frameFromView(*msg);
           cv::Mat edges;
           if (in.hasColor()) edges = kinect3d::superResolutionEdges(in.rgb, in.depth, kinect3d::DepthEdgeParams());
@@ -94,19 +91,19 @@ class SuperresNode {
     stat.add("method", kinect3d::toString(params_.method));
     stat.add("factor", params_.factor);
     stat.add("views", views_.load());
-    stat.add("rejected", errors_.load());
     stat.add("last ms", last_ms_);
     stat.add("last size", last_size_);
     stat.add("last stamp", last_stamp_.toSec());
+    flow_.diagnose(stat);
   }
 
   ros::NodeHandle nh_, pnh_;
+  kinect3d::ros_conversions::ViewFlow flow_{nh_, "superres"};
   kinect3d::DepthSuperResolutionParams params_;
   std::string depth_encoding_;
   ros::Subscriber sub_;
   ros::Publisher pub_, depth_pub_;
-  diagnostic_updater::Updater updater_;
-  ros::WallTimer timer_;
+  std::unique_ptr<kinect3d::ros_stage::StageDiagnostics> diagnostics_;
   std::atomic<size_t> views_{0}, errors_{0};
   std::mutex mutex_;
   double last_ms_ = 0;
@@ -116,14 +113,4 @@ class SuperresNode {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  ros::init(argc, argv, "superres");
-  try {
-    SuperresNode node;
-    ros::spin();
-  } catch (const kinect3d::InputError& e) {
-    ROS_FATAL_STREAM(e.what());
-    return 1;
-  }
-  return 0;
-}
+KINECT3D_STAGE(SuperresNode, SuperresNodelet)

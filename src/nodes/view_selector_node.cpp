@@ -14,6 +14,8 @@
 // from a topic, a frame without depth or camera_info, a frame the conversion rejects), and the scan goes
 // on: a view that was due on a rejected frame is taken from the next good one. Other drivers' and
 // datasets' topics are remapped onto the three names above (launch/includes/pipeline.launch.xml).
+// `scan/taken` (std_msgs/UInt32, latched) counts the views taken so far (ids 0 .. n-1): the stages
+// downstream account for each.
 // Parameters: launch/config/view_selector.yaml.
 #include <poll.h>
 #include <termios.h>
@@ -34,13 +36,17 @@
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <std_msgs/Empty.h>
+#include <std_msgs/UInt32.h>
 #include <std_srvs/Trigger.h>
+#include <pluginlib/class_list_macros.hpp>
 
 #include "kinect3d/CaptureView.h"
 #include "kinect3d/RGBDView.h"
 #include "kinect3d_capture/error.h"
 #include "ros/conversions.h"
 #include "ros/frame_stream_monitor.h"
+#include "ros/stage.h"
+#include "ros/view_guard.h"
 
 namespace {
 
@@ -49,9 +55,9 @@ using kinect3d::WarningLimiter;
 using Policy =
     message_filters::sync_policies::ApproximateTime<sensor_msgs::Image, sensor_msgs::Image, sensor_msgs::CameraInfo>;
 
-class ViewSelectorNode {
+class ViewSelectorNode : public kinect3d::ros_stage::Stage {
  public:
-  ViewSelectorNode() : pnh_("~") {
+  ViewSelectorNode(const ros::NodeHandle& nh, const ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh) {
     pnh_.param<std::string>("camera", camera_, "camera");
     pnh_.param<std::string>("mode", mode_, "every_n");
     pnh_.param("every_n", every_n_, 30);
@@ -63,6 +69,15 @@ class ViewSelectorNode {
     pnh_.param("keyboard", keyboard_, true);
     pnh_.param("idle_timeout", idle_timeout_, 2.0);
     pnh_.param<std::string>("depth_encoding", depth_encoding_, "32FC1");
+    // Views taken so far in this launch, kept on the parameter server at each view: a respawned
+    // view_selector numbers on rather than starting a new scan (launch files set it to 0 at launch).
+    int taken_so_far = 0;
+    pnh_.param("scan_views_taken", taken_so_far, 0);
+    if (taken_so_far > 0) {
+      taken_ = static_cast<size_t>(taken_so_far);
+      ROS_WARN_STREAM("view_selector: started in the middle of a scan (" << taken_ << " views taken): the next view is "
+                                                                         << taken_);
+    }
     if (mode_ != "manual" && mode_ != "every_n" && mode_ != "interval") {
       throw kinect3d::InputError("view_selector: mode '" + mode_ + "' unknown; use manual, every_n or interval");
     }
@@ -89,7 +104,13 @@ class ViewSelectorNode {
     sync_->registerCallback(&ViewSelectorNode::onFrame, this);
     end_sub_ = nh_.subscribe(camera_ + "/end_of_stream", 1, &ViewSelectorNode::onEndOfStream, this);
 
-    views_pub_ = nh_.advertise<kinect3d::RGBDView>("views", views_);
+    views_pub_ = nh_.advertise<kinect3d::RGBDView>("views", kinect3d::ros_conversions::kViewQueueSize);
+    taken_pub_ = nh_.advertise<std_msgs::UInt32>("scan/taken", 1, true);
+    if (taken_ > 0) {
+      std_msgs::UInt32 taken;
+      taken.data = static_cast<uint32_t>(taken_);
+      taken_pub_.publish(taken);
+    }
     complete_pub_ = nh_.advertise<std_msgs::Empty>("scan/complete", 1, true);
     capture_srv_ = nh_.advertiseService("capture_view", &ViewSelectorNode::onCaptureView, this);
     finish_srv_ = nh_.advertiseService("capture/finish", &ViewSelectorNode::onFinish, this);
@@ -103,8 +124,8 @@ class ViewSelectorNode {
                                                     << " and " << complete_pub_.getTopic() << "; services "
                                                     << capture_srv_.getService() << ", " << finish_srv_.getService());
 
-    updater_.setHardwareID("view_selector");
-    updater_.add("view selection", this, &ViewSelectorNode::diagnose);
+    diagnostics_ = std::make_unique<kinect3d::ros_stage::StageDiagnostics>(nh_, pnh_, "view_selector", "view selection",
+                                                                           this, &ViewSelectorNode::diagnose);
     timer_ = nh_.createWallTimer(ros::WallDuration(0.5), &ViewSelectorNode::onTimer, this);
 
     if (mode_ == "manual" && keyboard_ && isatty(STDIN_FILENO)) {
@@ -116,7 +137,7 @@ class ViewSelectorNode {
     }
   }
 
-  ~ViewSelectorNode() {
+  ~ViewSelectorNode() override {
     stop_keyboard_ = true;
     if (keyboard_thread_.joinable()) keyboard_thread_.join();
   }
@@ -192,6 +213,10 @@ class ViewSelectorNode {
     views_pub_.publish(kinect3d::ros_conversions::viewFromFrame(frame, header, depth_encoding_));
     last_view_stamp_ = rgb->header.stamp;
     ++taken_;
+    std_msgs::UInt32 taken;
+    taken.data = static_cast<uint32_t>(taken_);
+    taken_pub_.publish(taken);
+    pnh_.setParam("scan_views_taken", static_cast<int>(taken_));
     ROS_INFO_STREAM("view_selector: view " << frame.view_id << " taken (" << taken_ << "/" << views_ << ")");
     if (taken_ >= static_cast<size_t>(views_)) complete("view budget of " + std::to_string(views_) + " reached");
     return "";
@@ -248,7 +273,7 @@ class ViewSelectorNode {
   }
 
   void onTimer(const ros::WallTimerEvent&) {
-    updater_.update();
+    diagnostics_->update();
     if (idle_timeout_ <= 0 || !ros::Time::isSimTime()) return;
     std::lock_guard<std::mutex> lock(mutex_);
     if (frames_ > 0 && !complete_ && (ros::WallTime::now() - last_frame_wall_).toSec() > idle_timeout_) {
@@ -311,9 +336,9 @@ class ViewSelectorNode {
   message_filters::Subscriber<sensor_msgs::CameraInfo> info_sub_;
   std::unique_ptr<message_filters::Synchronizer<Policy>> sync_;
   ros::Subscriber end_sub_;
-  ros::Publisher views_pub_, complete_pub_;
+  ros::Publisher views_pub_, complete_pub_, taken_pub_;
   ros::ServiceServer capture_srv_, finish_srv_;
-  diagnostic_updater::Updater updater_;
+  std::unique_ptr<kinect3d::ros_stage::StageDiagnostics> diagnostics_;
   ros::WallTimer timer_, end_timer_;
 
   std::mutex mutex_;
@@ -332,16 +357,4 @@ class ViewSelectorNode {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  ros::init(argc, argv, "view_selector");
-  try {
-    ViewSelectorNode node;
-    ros::AsyncSpinner spinner(2);  // services answer while frames are converted
-    spinner.start();
-    ros::waitForShutdown();
-  } catch (const kinect3d::InputError& e) {
-    ROS_FATAL_STREAM(e.what());
-    return 1;
-  }
-  return 0;
-}
+KINECT3D_STAGE(ViewSelectorNode, ViewSelectorNodelet)

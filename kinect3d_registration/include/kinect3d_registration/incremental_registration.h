@@ -143,6 +143,17 @@ class IncrementalRegistration {
 
   /// Registers the next view of the scan (views in capture order). Throws InputError on an invalid frame.
   void addView(const RGBDFrame& frame, RegisteredViewResult& view);
+  /// Merges a view registered earlier in this scan (`cloud` in its own frame, `pose`), as addView
+  /// merges a view it registered: the model, the motion prediction and the turn prior follow, so a
+  /// process started mid-scan (a respawned pairwise_registration node) continues the same object frame
+  /// from the registered views another holds. With the view's `frame` (colour), its SIFT features are
+  /// extracted (or `view.features` used) and the frame kept for the predicted-view warp, as for a view
+  /// addView merged: the SIFT coarse step of the next views needs them (a symmetric object registers
+  /// by its texture only). Views in capture order. Throws InputError on a view without a cloud or not
+  /// after the last one merged.
+  void restoreView(const RegisteredViewResult& view, const RGBDFrame* frame = nullptr);
+  /// Id of the last merged view (meaningful when mergedViews() > 0).
+  uint32_t lastViewId() const { return previous_ ? previous_->view_id : 0; }
   /// The combined, downsampled cloud of the merged views, in the object frame.
   const ViewCloud& model() const { return *model_; }
   size_t mergedViews() const { return merged_; }

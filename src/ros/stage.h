@@ -1,0 +1,100 @@
+#pragma once
+// The one piece the stages of the node graph share (view_selector, segmentation, denoise, superres,
+// pairwise_registration, global_alignment, modeling). A stage is a class built from its node handles
+// that supplies only what is its own (its parameters, its callbacks, its diagnostics task); this
+// header gives it the rest:
+//   - a nodelet, kinect3d/<Name>Nodelet (KINECT3D_STAGE below), so the stages can share one process
+//     (pipeline.launch.xml manager:=...): views then pass between them as shared pointers, unserialised;
+//   - its node executable: src/nodes/stage_main.cpp loads the same nodelet on its own (as `nodelet
+//     standalone` does), so a process per stage runs exactly the code of the nodelet;
+//   - the parameter table -> ROS parameters loop (loadParamTable), the diagnostics updater on the stage's
+//     handles (StageDiagnostics); the view-in -> stage -> view-out guard and view accounting are
+//     ros/view_guard.h (ViewFlow);
+//   - Stage::finish(), called when the nodelet is unloaded or the process ends (Ctrl-C): modeling writes
+//     what it built.
+#include <memory>
+#include <ostream>
+#include <string>
+#include <variant>
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <nodelet/nodelet.h>
+#include <ros/ros.h>
+
+#include "kinect3d_capture/error.h"
+
+namespace kinect3d::ros_stage {
+
+/// Base of every stage class: constructed from (node handle, private node handle), torn down by finish().
+class Stage {
+ public:
+  virtual ~Stage() = default;
+  /// Called once before the stage is destroyed (nodelet unloaded, node shut down).
+  virtual void finish() {}
+};
+
+/// Reads each entry {name, value} of a stage's parameter table (value a pointer to a double, int or
+/// bool field of the stage's parameters struct, holding its default) from the private ROS parameter of
+/// the same name, and appends ", name value" to `log` for the stage's start-up line.
+template <class Table>
+void loadParamTable(const ros::NodeHandle& pnh, const Table& table, std::ostream& log) {
+  for (const auto& ref : table) {
+    std::visit(
+        [&](auto* field) {
+          pnh.param(ref.name, *field, *field);
+          log << ", " << ref.name << " " << *field;
+        },
+        ref.value);
+  }
+}
+
+/// A stage's /diagnostics: one task (the stage's own diagnose method), named after the stage and
+/// updated every `period` seconds of wall time (a bag paused under sim time still reports).
+class StageDiagnostics {
+ public:
+  template <class Owner>
+  StageDiagnostics(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& stage, const std::string& task,
+                   Owner* owner, void (Owner::*diagnose)(diagnostic_updater::DiagnosticStatusWrapper&),
+                   double period = 1.0)
+      : updater_(nh, pnh, stage) {
+    updater_.setHardwareID(stage);
+    updater_.add(task, owner, diagnose);
+    timer_ = nh.createWallTimer(ros::WallDuration(period), [this](const ros::WallTimerEvent&) { updater_.update(); });
+  }
+  void update() { updater_.update(); }
+
+ private:
+  diagnostic_updater::Updater updater_;
+  ros::WallTimer timer_;
+};
+
+/// The nodelet of stage class S (constructed in onInit from the nodelet's handles: the single-threaded
+/// callback queue, so a stage's callbacks never run concurrently, as in its own process).
+template <class S>
+class StageNodelet : public nodelet::Nodelet {
+ public:
+  ~StageNodelet() override {
+    if (stage_) stage_->finish();
+  }
+
+ private:
+  void onInit() override {
+    try {
+      stage_ = std::make_unique<S>(getNodeHandle(), getPrivateNodeHandle());
+    } catch (const InputError& e) {  // a bad parameter: say which, and do not start
+      NODELET_FATAL_STREAM(e.what());
+      throw;
+    }
+  }
+  std::unique_ptr<S> stage_;
+};
+
+}  // namespace kinect3d::ros_stage
+
+/// Declares kinect3d::NODELET, the nodelet of stage class STAGE, and exports it to pluginlib
+/// (nodelet_plugins.xml lists it).
+#define KINECT3D_STAGE(STAGE, NODELET)                                  \
+  namespace kinect3d {                                                  \
+  class NODELET : public ::kinect3d::ros_stage::StageNodelet<STAGE> {}; \
+  }                                                                     \
+  PLUGINLIB_EXPORT_CLASS(kinect3d::NODELET, nodelet::Nodelet)
