@@ -16,7 +16,7 @@ fi
 port=$((20000 + RANDOM % 20000))
 export ROS_MASTER_URI="http://localhost:$port"
 export ROS_HOME="$work/ros"
-roslaunch -p "$port" kinect3d replay.launch bag:="$work/scan.bag" output_dir:="$work/model" rate:=0.25 start_delay:=8 \
+roslaunch -p "$port" kinect3d replay.launch bag:="$work/scan.bag" output_dir:="$work/model" rate:=0.5 start_delay:=8 \
   >"$work/launch.log" 2>&1 &
 launch=$!
 views=0
