@@ -66,18 +66,19 @@ add_rostest(modeling_shutdown.test DEPENDENCIES modeling_shutdown_test)
 # no view dropped between stages: a bag played at rate 4 with a CPU hog beside the stages; every view taken reaches
 # the model and model/status accounts for each.
 catkin_add_executable_with_gtest(views_kept_test views_kept_test.cpp EXCLUDE_FROM_ALL)
-target_include_directories(views_kept_test PRIVATE ${catkin_INCLUDE_DIRS})
+target_include_directories(views_kept_test PRIVATE ${PROJECT_SOURCE_DIR}/test/include ${catkin_INCLUDE_DIRS})
 add_dependencies(views_kept_test kinect3d_cli view_selector segmentation denoise superres pairwise_registration
   global_alignment modeling ${PROJECT_NAME}_generate_messages_cpp)
 target_link_libraries(views_kept_test ${catkin_LIBRARIES})
 add_rostest(views_kept.test DEPENDENCIES views_kept_test)
 # the same with the stages as nodelets in one manager (pipeline.launch.xml manager:=)
-add_rostest(views_kept.test ARGS manager:=kinect3d_manager DEPENDENCIES views_kept_test kinect3d_nodelets)
+# (a stage cannot be stopped alone in the manager: the hog and rate 4 only)
+add_rostest(views_kept.test ARGS manager:=kinect3d_manager pause_node:= min_backlog:=0 DEPENDENCIES views_kept_test kinect3d_nodelets)
 
 # faults mid-scan: denoise and then pairwise_registration killed during a replay; the respawned graph builds the model
 # with the views registered before and after, in one object frame, and model/status names the views lost.
 catkin_add_executable_with_gtest(faults_test faults_test.cpp EXCLUDE_FROM_ALL)
-target_include_directories(faults_test PRIVATE ${catkin_INCLUDE_DIRS})
+target_include_directories(faults_test PRIVATE ${PROJECT_SOURCE_DIR}/test/include ${catkin_INCLUDE_DIRS})
 add_dependencies(faults_test kinect3d_cli view_selector segmentation denoise superres pairwise_registration
   global_alignment modeling ${PROJECT_NAME}_generate_messages_cpp)
 target_link_libraries(faults_test kinect3d_capture ${catkin_LIBRARIES})

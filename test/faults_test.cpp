@@ -19,6 +19,7 @@
 #include "kinect3d/ModelStatus.h"
 #include "kinect3d/RegisteredView.h"
 #include "kinect3d_capture/views_folder.h"
+#include "kinect3d_test/node_pid.h"
 
 namespace {
 
@@ -37,24 +38,6 @@ void onStatus(const kinect3d::ModelStatus::ConstPtr& status) {
   model_status = status;
 }
 
-/// The pid of a node, asked over its XML-RPC API (getPid; 0 when it is not running).
-int nodePid(const std::string& node) {
-  XmlRpc::XmlRpcValue args, result, payload;
-  args[0] = ros::this_node::getName();
-  args[1] = node;
-  if (!ros::master::execute("lookupNode", args, result, payload, false)) return 0;
-  std::string host;
-  uint32_t port = 0;
-  if (!ros::network::splitURI(static_cast<std::string>(payload), host, port)) return 0;
-  XmlRpc::XmlRpcClient client(host.c_str(), static_cast<int>(port), "/");
-  XmlRpc::XmlRpcValue pid_args, pid_result;
-  pid_args[0] = ros::this_node::getName();
-  if (!client.execute("getPid", pid_args, pid_result) || pid_result.getType() != XmlRpc::XmlRpcValue::TypeArray ||
-      pid_result.size() < 3 || static_cast<int>(pid_result[0]) != 1)
-    return 0;
-  return static_cast<int>(pid_result[2]);
-}
-
 size_t arrived() {
   std::lock_guard<std::mutex> lock(mutex);
   return arrival.size();
@@ -71,14 +54,14 @@ bool waitFor(const std::function<bool()>& done, double seconds) {
 
 /// SIGKILL to `node`, then waits for roslaunch to respawn it (a new pid).
 void killAndWaitRespawn(const std::string& node) {
-  const int pid = nodePid(node);
+  const int pid = kinect3d_test::nodePid(node);
   ASSERT_GT(pid, 0) << node << " is not running";
   ASSERT_EQ(kill(pid, SIGKILL), 0) << "kill " << pid;
   ROS_INFO_STREAM("faults_test: killed " << node << " (pid " << pid << ") after " << arrived() << " views");
   int respawned = 0;
   EXPECT_TRUE(waitFor(
       [&] {
-        respawned = nodePid(node);
+        respawned = kinect3d_test::nodePid(node);
         return respawned > 0 && respawned != pid;
       },
       60.0))

@@ -1,6 +1,8 @@
 // Checker of views_kept.test: the bag plays faster than the stages run, with a CPU hog beside them;
 // every view taken must reach the model and be accounted for in model/status.
+#include <signal.h>
 #include <algorithm>
+
 #include <atomic>
 #include <cstdio>
 #include <map>
@@ -8,6 +10,7 @@
 #include <set>
 #include <thread>
 
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <std_msgs/UInt32.h>
@@ -16,6 +19,7 @@
 #include "kinect3d/RGBDView.h"
 #include "kinect3d/RegisteredView.h"
 #include "kinect3d/ViewRejected.h"
+#include "kinect3d_test/node_pid.h"
 
 namespace {
 
@@ -45,6 +49,11 @@ void onRejected(const kinect3d::ViewRejected::ConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex);
   rejections.push_back(msg->node + ": view " + std::to_string(msg->view_id) + " " + msg->reason);
 }
+std::set<std::string> diagnosed;  ///< hardware ids seen on /diagnostics: the stage is up and subscribed
+void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex);
+  for (const auto& status : msg->status) diagnosed.insert(status.hardware_id);
+}
 void onStatus(const kinect3d::ModelStatus::ConstPtr& status) {
   std::lock_guard<std::mutex> lock(mutex);
   model_status = status;
@@ -59,6 +68,8 @@ TEST(ViewsKept, EveryViewTakenReachesTheModelUnderLoad) {
   int min_backlog = 6;
   pnh.getParam("hog_threads", hog_threads);
   pnh.getParam("min_backlog", min_backlog);
+  std::string pause_node;
+  pnh.getParam("pause_node", pause_node);
   ros::Subscriber selected_sub = nh.subscribe("views", 0, onSelected);
   ros::Subscriber views_sub = nh.subscribe("registration/views", 0, onView);
   ros::Subscriber taken_sub = nh.subscribe("scan/taken", 1, onTaken);
@@ -77,17 +88,40 @@ TEST(ViewsKept, EveryViewTakenReachesTheModelUnderLoad) {
   // The backlog: views taken and not yet out of registration. The stages' old queues held 5 (denoise,
   // superres, registration): a backlog beyond that is what dropped views before.
   size_t max_backlog = 0;
+  // A stage that falls behind for certain, on any machine: `pause_node` is stopped (SIGSTOP) until every
+  // view is taken, so all of them queue up before it.
+  int paused = 0;
+  if (!pause_node.empty()) {
+    // Once it reports on /diagnostics it has subscribed to its input (a stage stopped before that would
+    // never hear of the views published meanwhile).
+    ros::Subscriber diagnostics_sub = nh.subscribe("/diagnostics", 50, onDiagnostics);
+    const std::string hardware_id = pause_node.substr(pause_node.find_first_not_of('/'));
+    const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(60.0);
+    const auto up = [&] {
+      std::lock_guard<std::mutex> lock(mutex);
+      return diagnosed.count(hardware_id) > 0;
+    };
+    while (ros::ok() && (!up() || (paused = kinect3d_test::nodePid(pause_node)) == 0) && ros::WallTime::now() < until)
+      ros::WallDuration(0.2).sleep();
+    ASSERT_GT(paused, 0) << pause_node << " is not running";
+    ASSERT_EQ(kill(paused, SIGSTOP), 0);
+  }
   const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(420.0);
   while (ros::ok() && ros::WallTime::now() < deadline) {
     {
       std::lock_guard<std::mutex> lock(mutex);
       if (taken > registered_ids.size()) max_backlog = std::max<size_t>(max_backlog, taken - registered_ids.size());
+      if (paused && taken >= static_cast<uint32_t>(views)) {
+        kill(paused, SIGCONT);
+        paused = 0;
+      }
       if (model_status && model_status->stage != "waiting" && model_status->stage != "fusing" &&
           model_status->stage != "meshing")
         break;
     }
     ros::WallDuration(0.2).sleep();
   }
+  if (paused) kill(paused, SIGCONT);
   stop = true;
   for (auto& t : hogs) t.join();
 
