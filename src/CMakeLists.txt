@@ -29,6 +29,8 @@ add_executable(kinect3d_cli
   cli/align_command.cpp
   cli/register_clouds_command.cpp
   cli/bench_registration_command.cpp
+  cli/bench_alignment_command.cpp
+  cli/pcl_alignment_baselines.cpp  # the alignment benchmark's PCL ELCH and LUM baselines
   # modeling stage
   cli/reconstruct_command.cpp
   cli/evaluate_command.cpp

@@ -7,6 +7,7 @@ catkin_add_gtest(kinect3d_ros_test
   cli_capture_test.cpp
   cli_align_test.cpp
   cli_model_test.cpp
+  cli_bench_alignment_test.cpp
 )
 target_include_directories(kinect3d_ros_test PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/test/include ${catkin_INCLUDE_DIRS})
 target_compile_definitions(kinect3d_ros_test PRIVATE KINECT3D_SHARED_DATA="${KINECT3D_SHARED_DATA}")
