@@ -76,15 +76,6 @@ TEST(ViewsKept, EveryViewTakenReachesTheModelUnderLoad) {
   ros::Subscriber rejected_sub = nh.subscribe("scan/rejected", 100, onRejected);
   ros::Subscriber status_sub = nh.subscribe("model/status", 10, onStatus);
 
-  // The hog: busy threads at the stages' priority for the whole scan.
-  std::atomic<bool> stop{false};
-  std::vector<std::thread> hogs;
-  for (int i = 0; i < hog_threads; ++i)
-    hogs.emplace_back([&stop] {
-      volatile double x = 1.0;
-      while (!stop) x = x * 1.0000001 + 1e-9;
-    });
-
   // The backlog: views taken and not yet out of registration. The stages' old queues held 5 (denoise,
   // superres, registration): a backlog beyond that is what dropped views before.
   size_t max_backlog = 0;
@@ -106,6 +97,15 @@ TEST(ViewsKept, EveryViewTakenReachesTheModelUnderLoad) {
     ASSERT_GT(paused, 0) << pause_node << " is not running";
     ASSERT_EQ(kill(paused, SIGSTOP), 0);
   }
+  // The hog: busy threads at the stages' priority for the whole scan.
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> hogs;
+  for (int i = 0; i < hog_threads; ++i)
+    hogs.emplace_back([&stop] {
+      volatile double x = 1.0;
+      while (!stop) x = x * 1.0000001 + 1e-9;
+    });
+
   const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(420.0);
   while (ros::ok() && ros::WallTime::now() < deadline) {
     {
