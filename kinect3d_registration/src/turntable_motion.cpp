@@ -155,6 +155,9 @@ bool symmetryAxis(const ViewCloud& cloud, TurntableAxis& axis, double max_ratio,
   }
   if (ratio) *ratio = r;
   if (d == 0) return false;  // every motion is constrained
+  // Three free motions: a plane (two slides and the spin about its normal) or a sphere (any turn): no one
+  // axis the object turns about; a plane's spin taken for it places a box's views round its front face.
+  if (d == 3) return false;
   // The null motion that turns most: the unit combination of the null vectors with the largest rotation.
   const Eigen::MatrixXd null = eig.eigenvectors().leftCols(d);
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> turn(null.topRows(3).transpose() * null.topRows(3));

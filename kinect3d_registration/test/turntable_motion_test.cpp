@@ -123,4 +123,8 @@ TEST(TurntableMotion, SymmetryAxisOfACylinderAndNoneForABox) {
     }
   }
   EXPECT_FALSE(symmetryAxis(box, axis, 0.02, &ratio)) << "ratio " << ratio;
+  // One face alone (a plain box seen front on) spins about its normal but slides too: no axis.
+  ViewCloud face;
+  for (int k = 0; k < 900; ++k) face.push_back(box[k]);
+  EXPECT_FALSE(symmetryAxis(face, axis, 0.1, &ratio)) << "ratio " << ratio;
 }
