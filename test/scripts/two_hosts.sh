@@ -186,7 +186,11 @@ else:
         problems.append("poses differ by up to %.2e" % worst)
 ca, cb = counts(work + "/single/model.ply"), counts(work + "/two/model.ply")
 print("two_hosts: model.ply single host %s, two hosts %s" % (ca, cb))
-if ca != cb or not ca.get("vertex"):
+# The same poses and views give the same surface; the mesher's parallel steps (OpenMP MLS / repair) may
+# order and so keep a few vertices differently from run to run even on one host (CI: 79984 vs 79976).
+def close(x, y):
+    return x == y or (x and y and abs(x - y) <= 0.002 * max(x, y))
+if not ca.get("vertex") or set(ca) != set(cb) or not all(close(ca[k], cb[k]) for k in ca):
     problems.append("model.ply differs: %s vs %s" % (ca, cb))
 if problems:
     print("FAIL: the two-host model is not the single-host model: " + "; ".join(problems))
