@@ -5,6 +5,9 @@ set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 "$KINECT3D_REPO/scripts/install-deps.sh"
 kinect3d_build
+# The test executables are outside `all`: build them on every core here, since run_tests below builds
+# what is missing one at a time (-j1 keeps the timed rostests from running beside each other).
+kinect3d_build tests
 export ROS_HOME="${ROS_HOME:-$KINECT3D_WS/ros_home}"
 mkdir -p "$ROS_HOME"
 rm -rf "$KINECT3D_WS/build/test_results"
