@@ -10,7 +10,7 @@ endif()
 set(KINECT3D_ROS_COMPONENTS
   roscpp rosbag std_msgs std_srvs sensor_msgs geometry_msgs visualization_msgs diagnostic_msgs
   diagnostic_updater tf2 tf2_ros tf2_eigen tf2_msgs cv_bridge image_transport message_filters
-  dynamic_reconfigure pcl_conversions nodelet pluginlib message_generation)
+  dynamic_reconfigure pcl_conversions nodelet pluginlib rosgraph_msgs message_generation)
 find_package(catkin REQUIRED COMPONENTS ${KINECT3D_ROS_COMPONENTS})
 
 find_package(Eigen3 REQUIRED)

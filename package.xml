@@ -28,6 +28,7 @@
   <depend>cv_bridge</depend>
   <depend>image_transport</depend>
   <depend>message_filters</depend>
+  <depend>rosgraph_msgs</depend>
   <depend>nodelet</depend>
   <depend>pluginlib</depend>
   <depend>dynamic_reconfigure</depend>
@@ -49,7 +50,6 @@
   <exec_depend>rosbash</exec_depend>
   <exec_depend>roslaunch</exec_depend>
 
-  <test_depend>rosgraph_msgs</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>rostopic</test_depend>
   <test_depend>iproute2</test_depend>

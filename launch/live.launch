@@ -23,6 +23,10 @@
   <arg name="rviz" default="false" doc="start rviz with the kinect3d view of every stage"/>
   <arg name="manager" default="" doc="nodelet manager name: the stages run as nodelets in one process; empty: one process per stage"/>
 
+  <!-- Wall time: a master kept from an earlier replay.launch still holds use_sim_time true, and under it
+       the nodes would wait for a /clock no one publishes. -->
+  <param name="use_sim_time" value="false"/>
+
   <include file="$(find kinect3d)/launch/includes/capture.launch.xml">
     <arg name="backend" value="$(arg backend)"/>
     <arg name="device" value="$(arg device)"/>

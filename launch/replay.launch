@@ -18,7 +18,7 @@
   <arg name="output_dir" default="$(env HOME)/.ros/kinect3d" doc="where the modeling node writes model.ply, model_cloud.ply, poses.txt"/>
   <arg name="rviz" default="false" doc="start rviz with the kinect3d view of every stage"/>
   <arg name="manager" default="" doc="nodelet manager name: the stages run as nodelets in one process; empty: one process per stage"/>
-  <arg name="idle_timeout" default="10.0" doc="wall-clock seconds without a frame that end the scan (the bag ended); above the wall time between frames at this rate"/>
+  <arg name="idle_timeout" default="5.0" doc="wall-clock seconds of silence on /clock that end the scan (rosbag play exited: the bag ended); a slow rate or a paused bag keeps the clock going"/>
   <arg name="player_prefix" default="" doc="launch-prefix of rosbag play (the tests write the bag first)"/>
   <arg name="rviz_prefix" default="" doc="launch-prefix of rviz, e.g. a script giving it a virtual display (test/scripts/with_xvfb.sh)"/>
 
@@ -40,7 +40,6 @@
     <arg name="superres_factor" value="$(arg superres_factor)"/>
     <arg name="output_dir" value="$(arg output_dir)"/>
   </include>
-  <!-- over view_selector.yaml's 2 s: at rate 0.25 frames of a 1 Hz bag come 4 s apart -->
   <param name="view_selector/idle_timeout" value="$(arg idle_timeout)"/>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find kinect3d)/launch/config/kinect3d.rviz"

@@ -24,6 +24,10 @@
 
   <arg name="object_options" value="$(eval ('--mesh,' + arg('mesh') + ',--scale,' + str(arg('scale')) + ',--up,' + arg('up')) if arg('mesh') else ('--object,' + arg('object')))"/>
 
+  <!-- Wall time: a master kept from an earlier replay.launch still holds use_sim_time true, and under it
+       the nodes would wait for a /clock no one publishes. -->
+  <param name="use_sim_time" value="false"/>
+
   <node pkg="kinect3d" type="driver" name="driver" output="screen" required="true"
         launch-prefix="bash $(find kinect3d)/scripts/with_simulated_scan.sh $(arg scan) $(arg object_options),--views,$(arg views),--sensor,$(arg sensor),--distance,$(arg distance)">
     <rosparam command="load" file="$(find kinect3d)/launch/config/driver.yaml"/>

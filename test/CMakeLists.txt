@@ -39,6 +39,15 @@ add_dependencies(view_selector_manual_test kinect3d_cli driver view_selector ${P
 target_link_libraries(view_selector_manual_test ${catkin_LIBRARIES})
 add_rostest(view_selector_manual.test DEPENDENCIES view_selector_manual_test)
 
+# when a scan ends with view_selector.yaml's defaults: under sim time at the bag's end (the clock silent), not
+# when frames pause; live, never by itself (capture/finish).
+catkin_add_executable_with_gtest(view_selector_end_test view_selector_end_test.cpp EXCLUDE_FROM_ALL)
+target_include_directories(view_selector_end_test PRIVATE ${catkin_INCLUDE_DIRS})
+add_dependencies(view_selector_end_test view_selector ${PROJECT_NAME}_generate_messages_cpp)
+target_link_libraries(view_selector_end_test ${catkin_LIBRARIES})
+add_rostest(view_selector_end.test DEPENDENCIES view_selector_end_test)
+add_rostest(view_selector_end.test ARGS sim_time:=false DEPENDENCIES view_selector_end_test)
+
 # the replay path: a simulated bag played with clock through view_selector, segmentation, denoise, superres
 # pairwise_registration, global_alignment and modeling; registered and aligned views against ground truth,
 # /tf_static, scan/complete, the model files.

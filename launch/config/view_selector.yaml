@@ -8,5 +8,7 @@ max_interval: 0.02      # ApproximateTime: largest stamp spread (s) of an rgb/de
 sync_warning: 0.010     # warn when a pair's rgb and depth stamps differ by more than this (s)
 queue_size: 10          # subscriber and synchroniser queue length
 keyboard: true          # manual mode: read key presses when stdin is a terminal
-idle_timeout: 2.0       # under /use_sim_time: no frame for this long (wall s) = end of the bag (0 = off)
+idle_timeout: 5.0       # under /use_sim_time only: /clock silent this long (wall s) = the bag ended (0 = off); frames
+                        # pausing (slow rate, paused bag, busy stages) never end a scan; live capture ends at the
+                        # view budget, capture/finish, 'q', the driver's end_of_stream or Ctrl-C
 depth_encoding: 32FC1   # depth of the published views: 32FC1 metres or 16UC1 mm (REP 118)

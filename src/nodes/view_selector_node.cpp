@@ -8,8 +8,11 @@
 //   mode interval  the first frame at least `interval` seconds after the previous view
 // up to `views` views. Then it publishes `scan/complete` (std_msgs/Empty, latched), also on the
 // `capture/finish` service (std_srvs/Trigger), at the driver's <camera>/end_of_stream (a recording
-// ended), and, under /use_sim_time (a bag played with --clock), when no frame arrived for
-// `idle_timeout` wall-clock seconds after the first one (the bag ended). Every frame that cannot
+// ended), and, under /use_sim_time (a bag played with --clock), when /clock has been silent for
+// `idle_timeout` wall-clock seconds after the first frame: rosbag play exits at the end of the bag,
+// and until then it publishes the clock, also between a slow bag's frames and while paused, so neither
+// ends the scan. Frames pausing never end a scan by themselves: a live user repositioning the object,
+// or stages too busy to keep up, must not cut it short. Every frame that cannot
 // become a view gets a warning naming its topic and stamp (ros/frame_stream_monitor.h: frames missing
 // from a topic, a frame without depth or camera_info, a frame the conversion rejects), and the scan goes
 // on: a view that was due on a rejected frame is taken from the next good one. Other drivers' and
@@ -33,6 +36,7 @@
 #include <message_filters/sync_policies/approximate_time.h>
 #include <message_filters/synchronizer.h>
 #include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <std_msgs/Empty.h>
@@ -67,7 +71,7 @@ class ViewSelectorNode : public kinect3d::ros_stage::Stage {
     pnh_.param("sync_warning", sync_warning_, 0.010);
     pnh_.param("queue_size", queue_size_, 10);
     pnh_.param("keyboard", keyboard_, true);
-    pnh_.param("idle_timeout", idle_timeout_, 2.0);
+    pnh_.param("idle_timeout", idle_timeout_, 5.0);
     pnh_.param<std::string>("depth_encoding", depth_encoding_, "32FC1");
     // Views taken so far in this launch, kept on the parameter server at each view: a respawned
     // view_selector numbers on rather than starting a new scan (launch files set it to 0 at launch).
@@ -103,6 +107,7 @@ class ViewSelectorNode : public kinect3d::ros_stage::Stage {
     sync_->getPolicy()->setMaxIntervalDuration(ros::Duration(max_interval_));
     sync_->registerCallback(&ViewSelectorNode::onFrame, this);
     end_sub_ = nh_.subscribe(camera_ + "/end_of_stream", 1, &ViewSelectorNode::onEndOfStream, this);
+    if (ros::Time::isSimTime()) clock_sub_ = nh_.subscribe("/clock", 1, &ViewSelectorNode::onClock, this);
 
     views_pub_ = nh_.advertise<kinect3d::RGBDView>("views", kinect3d::ros_conversions::kViewQueueSize);
     taken_pub_ = nh_.advertise<std_msgs::UInt32>("scan/taken", 1, true);
@@ -146,7 +151,6 @@ class ViewSelectorNode : public kinect3d::ros_stage::Stage {
   void onFrame(const sensor_msgs::ImageConstPtr& rgb, const sensor_msgs::ImageConstPtr& depth,
                const sensor_msgs::CameraInfoConstPtr& info) {
     std::lock_guard<std::mutex> lock(mutex_);
-    last_frame_wall_ = ros::WallTime::now();
     if (!complete_) {
       report(monitor_->matched({rgb->header.stamp.toSec(), depth->header.stamp.toSec(), info->header.stamp.toSec()}));
     }
@@ -272,12 +276,27 @@ class ViewSelectorNode : public kinect3d::ros_stage::Stage {
         true);
   }
 
+  void onClock(const rosgraph_msgs::ClockConstPtr&) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    last_clock_wall_ = ros::WallTime::now();
+  }
+
   void onTimer(const ros::WallTimerEvent&) {
     diagnostics_->update();
     if (idle_timeout_ <= 0 || !ros::Time::isSimTime()) return;
     std::lock_guard<std::mutex> lock(mutex_);
-    if (frames_ > 0 && !complete_ && (ros::WallTime::now() - last_frame_wall_).toSec() > idle_timeout_) {
-      complete("no frame for " + std::to_string(idle_timeout_) + " s under sim time (end of the bag)");
+    if (frames_ == 0 || complete_) return;
+    if (last_clock_wall_.isZero()) {
+      ROS_WARN_STREAM_THROTTLE(30.0,
+                               "view_selector: /use_sim_time is set but nothing arrives on /clock: play the bag "
+                               "with --clock; the scan ends at the view budget, capture/finish or 'q'");
+      return;
+    }
+    const double silent = (ros::WallTime::now() - last_clock_wall_).toSec();
+    if (silent > idle_timeout_) {
+      std::ostringstream why;
+      why << "/clock silent for " << silent << " s (> idle_timeout " << idle_timeout_ << " s): the bag ended";
+      complete(why.str());
     }
   }
 
@@ -324,18 +343,21 @@ class ViewSelectorNode : public kinect3d::ros_stage::Stage {
     stat.add("messages without partners", monitor_->unmatchedMessages());
     stat.add("last view stamp", last_view_stamp_.toSec());
     stat.add("complete", complete_);
+    if (ros::Time::isSimTime())
+      stat.add("wall s since /clock",
+               last_clock_wall_.isZero() ? -1.0 : (ros::WallTime::now() - last_clock_wall_).toSec());
   }
 
   ros::NodeHandle nh_, pnh_;
   std::string camera_, mode_, depth_encoding_;
   int every_n_ = 30, views_ = 24, queue_size_ = 10;
-  double interval_ = 1.0, max_interval_ = 0.02, sync_warning_ = 0.01, idle_timeout_ = 2.0;
+  double interval_ = 1.0, max_interval_ = 0.02, sync_warning_ = 0.01, idle_timeout_ = 5.0;
   bool keyboard_ = true;
 
   message_filters::Subscriber<sensor_msgs::Image> rgb_sub_, depth_sub_;
   message_filters::Subscriber<sensor_msgs::CameraInfo> info_sub_;
   std::unique_ptr<message_filters::Synchronizer<Policy>> sync_;
-  ros::Subscriber end_sub_;
+  ros::Subscriber end_sub_, clock_sub_;
   ros::Publisher views_pub_, complete_pub_, taken_pub_;
   ros::ServiceServer capture_srv_, finish_srv_;
   std::unique_ptr<kinect3d::ros_stage::StageDiagnostics> diagnostics_;
@@ -347,7 +369,7 @@ class ViewSelectorNode : public kinect3d::ros_stage::Stage {
   std::unique_ptr<FrameStreamMonitor> monitor_;
   WarningLimiter limiter_;
   ros::Time last_view_stamp_;
-  ros::WallTime last_frame_wall_;
+  ros::WallTime last_clock_wall_;
   sensor_msgs::ImageConstPtr latest_rgb_, latest_depth_;
   sensor_msgs::CameraInfoConstPtr latest_info_;
 
