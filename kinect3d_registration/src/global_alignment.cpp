@@ -493,15 +493,24 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
   std::set<std::pair<int, int>> joined;
   int rejected_pairs = 0;
   std::string first_rejection;
-  auto addEdges = [&](const std::vector<std::pair<int, int>>& pairs, bool global, bool loop) {
+  // verify: the pair must agree with the current poses to within max_edge_disagreement_deg.
+  auto addEdges = [&](const std::vector<std::pair<int, int>>& pairs, bool global, bool loop, bool verify) {
     std::vector<PairOutcome> outcomes(pairs.size());
 #pragma omp parallel for schedule(dynamic)
     for (int k = 0; k < static_cast<int>(pairs.size()); ++k) {
       const int i = pairs[k].first, j = pairs[k].second;
-      outcomes[k] = registerPair(i, j, poses[j].inverse() * poses[i], global, !loop);
+      const Eigen::Matrix4d current = poses[j].inverse() * poses[i];
+      outcomes[k] = registerPair(i, j, current, global, !loop);
       if (outcomes[k].ok && loop && mutualOverlap(i, j, outcomes[k].icp.transform) < G.min_loop_overlap) {
         outcomes[k].ok = false;
         outcomes[k].why = "mutual overlap below the loop edge's minimum";
+      }
+      const double disagreement = rotationDeg(outcomes[k].icp.transform.inverse() * current);
+      if (outcomes[k].ok && verify && disagreement > G.max_edge_disagreement_deg) {
+        outcomes[k].ok = false;
+        std::ostringstream why;
+        why << "disagrees with the graph by " << disagreement << " deg (max " << G.max_edge_disagreement_deg << ")";
+        outcomes[k].why = why.str();
       }
     }
     int added = 0;
@@ -562,12 +571,12 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
       }
     if (last > first + 1) pairs.emplace_back(last, first);
   }
-  addEdges(pairs, false, false);
+  addEdges(pairs, false, false, false);
   phase("chain edges");
   // The loop edge of Algorithm 3.1, registered from scratch and checked by its geometry.
   if (result.loop.found && active[result.loop.start] && active[result.loop.end] &&
       !joined.count(std::minmax(result.loop.start, result.loop.end)))
-    result.loop_edges += addEdges({{result.loop.end, result.loop.start}}, true, true);
+    result.loop_edges += addEdges({{result.loop.end, result.loop.start}}, true, true, false);
   phase("loop edge");
   // The thesis' SLERP distribution (eqs. 3.3-3.4) of the loop edge's correction is the graph's start.
   if (result.loop_edges > 0) {
@@ -644,8 +653,8 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
   {
     std::vector<std::pair<int, int>> near, across;
     for (const auto& pr : pairs) (std::abs(pr.first - pr.second) >= min_loop_gap ? across : near).push_back(pr);
-    addEdges(near, false, false);
-    result.loop_edges += addEdges(across, false, true);
+    addEdges(near, false, false, true);
+    result.loop_edges += addEdges(across, false, true, true);
   }
   phase("neighbour edges");
   solve(true);
@@ -768,6 +777,9 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
         "not registered (an untextured surface of revolution): pose from the known turntable step about its axis";
   }
   result.edges = static_cast<int>(edges.size());
+  result.graph_edges = edges;
+  result.edge_chi2 = summary.edge_chi2;
+  result.edge_outlier = summary.edge_outlier;
   for (char o : summary.edge_outlier) result.outlier_edges += o ? 1 : 0;
   result.axis = turntable.axis;
   if (turntable.enabled)

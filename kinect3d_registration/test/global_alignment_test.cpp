@@ -243,3 +243,40 @@ TEST(GlobalAlignment, PlainCylinderIsUndeterminedAndPlacedByAKnownStep) {
     EXPECT_LT((c - e).norm(), 0.003) << "view " << i;
   }
 }
+
+TEST(GlobalAlignment, PoseGraphRefusesNeighbourEdgesThatDisagreeWithTheFirstSolve) {
+  // A drifting textured box: the neighbour edges registered at the first solve's poses agree with them
+  // (and with the truth) and are kept; with no disagreement allowed every one of them is refused, and
+  // the graph is the chain and the loop alone.
+  const Scan scan = turntableDriftScan("box", 0.3);
+  GlobalAlignmentResult result;
+  GlobalAlignment().compute(scan.views, result);
+  ASSERT_TRUE(result.aligned) << result.status;
+  ASSERT_EQ(result.graph_edges.size(), result.edge_chi2.size());
+  auto chainOrLoop = [](const PoseGraphEdge& e, const GlobalAlignmentResult& r) {
+    return std::abs(e.source - e.target) == 1 ||
+           (e.loop && e.source == static_cast<int>(r.loop.end) && e.target == static_cast<int>(r.loop.start));
+  };
+  int neighbour_edges = 0;
+  for (const PoseGraphEdge& e : result.graph_edges) {
+    if (chainOrLoop(e, result)) continue;
+    ++neighbour_edges;
+    const Eigen::Matrix4d truth = scan.truth[e.target].inverse() * scan.truth[e.source];
+    EXPECT_LT(Eigen::AngleAxisd(Eigen::Matrix3d((e.transform * truth.inverse()).topLeftCorner<3, 3>())).angle() *
+                  180.0 / M_PI,
+              2.0)
+        << e.source << " -> " << e.target;
+  }
+  EXPECT_GE(neighbour_edges, 5) << result.status;
+  EXPECT_EQ(result.status.find("disagrees with the graph"), std::string::npos) << result.status;
+
+  GlobalAlignmentParameters strict;
+  strict.posegraph.max_edge_disagreement_deg = 0.0;
+  GlobalAlignmentResult chain;
+  GlobalAlignment(strict).compute(scan.views, chain);
+  ASSERT_TRUE(chain.aligned) << chain.status;
+  for (const PoseGraphEdge& e : chain.graph_edges)
+    EXPECT_TRUE(chainOrLoop(e, chain)) << e.source << " -> " << e.target << " kept: " << chain.status;
+  EXPECT_NE(chain.status.find("disagrees with the graph"), std::string::npos) << chain.status;
+  EXPECT_LT(error(chain.poses[14], scan, 14), 0.5) << chain.status;
+}

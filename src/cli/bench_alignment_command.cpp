@@ -31,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
 #include <nlohmann/json.hpp>
 
 #include "cli/alignment_options.h"
@@ -97,10 +98,22 @@ RegisteredScan registerScan(const BenchScan& scan, const IncrementalRegistration
   return out;
 }
 
+/// One edge of a pose graph against the ground truth.
+struct EdgeReport {
+  int source = 0, target = 0;  ///< Scan views.
+  bool loop = false, outlier = false;
+  double chi2 = NAN;
+  double rot_deg = NAN, trans_mm = NAN;  ///< The measured relative pose against the true one.
+  double turn_deg = NAN;                 ///< The part of rot_deg about the true turntable axis (signed).
+  double weight_deg = NAN;               ///< 1-sigma rotation of the edge's information (its stiffest rotation).
+};
+
 /// One method's output on one scan, per scan view.
 struct MethodOutput {
   std::vector<Eigen::Matrix4d> poses;
   std::vector<ViewPoseStatus> status;
+  std::vector<EdgeReport> edges;  ///< posegraph: its edges, scored in score().
+  GlobalAlignmentResult graph;    ///< posegraph: the result, for the edges.
   double cpu_ms = 0.0, wall_ms = 0.0;
   std::string note, motion_used, motion_reason;
 };
@@ -137,6 +150,18 @@ MethodOutput runMethod(const std::string& method, const RegisteredScan& reg, siz
     status = r.view_status;
     out.note = r.status;
     if (p.method == GlobalMethod::kPoseGraph) {
+      for (size_t k = 0; k < r.graph_edges.size(); ++k) {
+        const PoseGraphEdge& e = r.graph_edges[k];
+        EdgeReport er;
+        er.source = static_cast<int>(reg.frame_of[e.source]);
+        er.target = static_cast<int>(reg.frame_of[e.target]);
+        er.loop = e.loop;
+        if (k < r.edge_chi2.size()) er.chi2 = r.edge_chi2[k], er.outlier = r.edge_outlier[k];
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(e.information.topLeftCorner<3, 3>());
+        er.weight_deg = 180.0 / M_PI / std::sqrt(std::max(1e-30, eig.eigenvalues()(0)));
+        out.edges.push_back(er);
+      }
+      out.graph = r;
       out.motion_used = toString(r.motion_used);
       out.motion_reason = r.motion_reason;
     }
@@ -156,9 +181,11 @@ MethodOutput runMethod(const std::string& method, const RegisteredScan& reg, siz
 }
 
 struct Row {
+  std::vector<EdgeReport> edges;
   std::string sensor, object, texture, group, method;
   int views = 0, registered = 0, flagged = 0, silent = 0;
   std::vector<double> rot_deg, trans_mm;  ///< Per scan view after the alignment; NaN without a pose.
+  std::vector<double> turn_deg;           ///< The part of rot_deg about the true turntable axis (signed).
   std::vector<std::string> status;
   double rot_median = NAN, rot_max = NAN, last_deg = NAN, last_mm = NAN;
   double rmse_mm = NAN, completeness = NAN;
@@ -178,6 +205,8 @@ void score(const BenchScan& scan, const RegisteredScan& reg, const MethodOutput&
   row.views = static_cast<int>(n);
   // The one rigid alignment: view 0 onto its true pose.
   const Eigen::Matrix4d align = scan.truth[0] * out.poses[0].inverse();
+  TurntableFit true_axis;
+  TurntableFitter().compute(scan.truth, Eigen::Vector3d::Zero(), true_axis);
   std::vector<double> rot;
   std::vector<ModelViewInput> model_views;
   for (size_t k = 0; k < n; ++k) {
@@ -188,6 +217,7 @@ void score(const BenchScan& scan, const RegisteredScan& reg, const MethodOutput&
     if (!posed) {
       row.rot_deg.push_back(NAN);
       row.trans_mm.push_back(NAN);
+      row.turn_deg.push_back(NAN);
       continue;
     }
     const Eigen::Matrix4d est = align * out.poses[k];
@@ -195,6 +225,7 @@ void score(const BenchScan& scan, const RegisteredScan& reg, const MethodOutput&
     const double mm = ((est - scan.truth[k]) * reg.centroid[k].homogeneous()).head<3>().norm() * 1e3;
     row.rot_deg.push_back(deg);
     row.trans_mm.push_back(mm);
+    row.turn_deg.push_back(twistAngle(est * scan.truth[k].inverse(), true_axis.axis.direction) * 180.0 / M_PI);
     row.silent += deg > 2.0 || mm > 5.0;
     if (k > 0) {
       rot.push_back(deg);
@@ -204,6 +235,17 @@ void score(const BenchScan& scan, const RegisteredScan& reg, const MethodOutput&
   }
   row.rot_median = percentile(rot, 0.5);
   row.rot_max = rot.empty() ? NAN : *std::max_element(rot.begin(), rot.end());
+  row.edges = out.edges;
+  for (size_t k = 0; k < out.edges.size(); ++k) {
+    EdgeReport& er = row.edges[k];
+    const PoseGraphEdge& e = out.graph.graph_edges[k];
+    const Eigen::Matrix4d truth = scan.truth[er.target].inverse() * scan.truth[er.source];
+    er.rot_deg = rotationDeg(truth, e.transform);
+    er.trans_mm = ((e.transform - truth) * e.centre.homogeneous()).head<3>().norm() * 1e3;
+    const Eigen::Vector3d axis_in_target =
+        scan.truth[er.target].topLeftCorner<3, 3>().transpose() * true_axis.axis.direction;
+    er.turn_deg = twistAngle(e.transform * truth.inverse(), axis_in_target) * 180.0 / M_PI;
+  }
   if (!model) return;
   for (size_t a = 0; a < reg.views.size(); ++a) {
     const size_t k = reg.frame_of[a];
@@ -355,8 +397,15 @@ int runBenchAlignment(int argc, char** argv) {
                 row.motion_reason.empty() ? "" : (" (" + row.motion_reason + ")").c_str());
             if (verbose) {
               for (int k = 0; k < row.views; ++k)
-                std::printf("    view %2d %-12s %7.3f deg %6.2f mm\n", k, row.status[k].c_str(), row.rot_deg[k],
-                            row.trans_mm[k]);
+                std::printf("    view %2d %-12s %7.3f deg (%+.3f about the axis) %6.2f mm\n", k, row.status[k].c_str(),
+                            row.rot_deg[k], row.turn_deg[k], row.trans_mm[k]);
+              for (const EdgeReport& e : row.edges)
+                std::printf(
+                    "    edge %2d -> %2d%s %7.3f deg (%+.3f about the axis) %6.2f mm against the truth, 1-sigma %.3f "
+                    "deg, "
+                    "chi2 %.1f%s\n",
+                    e.source, e.target, e.loop ? " loop" : "     ", e.rot_deg, e.turn_deg, e.trans_mm, e.weight_deg,
+                    e.chi2, e.outlier ? " outlier" : "");
             }
             std::fflush(stdout);
           }
@@ -449,7 +498,19 @@ int runBenchAlignment(int argc, char** argv) {
     };
     nlohmann::json scans = nlohmann::json::array();
     for (const Row& r : rows) {
+      nlohmann::json edges = nlohmann::json::array();
+      for (const EdgeReport& e : r.edges)
+        edges.push_back({{"source", e.source},
+                         {"target", e.target},
+                         {"loop", e.loop},
+                         {"rotation_error_deg", num(e.rot_deg)},
+                         {"translation_error_mm", num(e.trans_mm)},
+                         {"turn_error_deg", num(e.turn_deg)},
+                         {"rotation_sigma_deg", num(e.weight_deg)},
+                         {"chi2", num(e.chi2)},
+                         {"outlier", e.outlier}});
       scans.push_back({{"sensor", r.sensor},
+                       {"edges", edges},
                        {"views", r.views},
                        {"object", r.object},
                        {"texture", r.texture},
@@ -461,6 +522,7 @@ int runBenchAlignment(int argc, char** argv) {
                        {"view_status", r.status},
                        {"rotation_error_deg", nums(r.rot_deg)},
                        {"translation_error_mm", nums(r.trans_mm)},
+                       {"turn_error_deg", nums(r.turn_deg)},
                        {"rotation_median_deg", num(r.rot_median)},
                        {"rotation_max_deg", num(r.rot_max)},
                        {"last_view_deg", num(r.last_deg)},

@@ -23,7 +23,8 @@
 //      or the Eq. D1 constraint, never by the size of its correction), each with the ICP's Gauss-Newton
 //      matrix as information; solved (Eq. G2) from the SLERP distribution (eqs. 3.3-3.4) of the loop
 //      edge's correction; then each view against its k nearest registered views in turn angle with enough
-//      overlap, and solved again, in turntable mode with every pose tied to one axis (Eq. G3) and, with
+//      overlap, each kept only when it agrees with the first solve's poses (max_edge_disagreement_deg),
+//      and solved again, in turntable mode with every pose tied to one axis (Eq. G3) and, with
 //      a known step, each angle to it (Eq. G4);
 //   3. a second chance: every view that failed pairwise registration is registered against its
 //      registered neighbours at the pose the graph predicts for it, and joins the graph when it now
@@ -90,6 +91,12 @@ struct PoseGraphAlignmentParameters {
   /// The first solve (least squares, chain and loop edges) may bend no edge by more than this (degrees):
   /// drift spreads over many edges, a wrong loop match bends a few far.
   double max_edge_bend_deg = 3.0;
+  /// A neighbour edge is registered at the poses of the first solve (chain and loop edges, whose errors
+  /// are the chain's drift spread round the loop, a fraction of a degree between near views); one that
+  /// disagrees with them by more than this rotation (degrees) converged to another minimum (a small
+  /// overlap, a repeated texture) and is refused: the robust loss bounds a wrong edge's cost, but a dozen
+  /// of them still pull the turn.
+  double max_edge_disagreement_deg = 2.0;
   /// Edge ICP: source points per iteration (evenly subsampled), and iterations (the edges start from
   /// registered poses, a few steps from their optimum).
   int max_source_points = 800;
@@ -160,6 +167,11 @@ struct GlobalAlignmentResult {
   TurntableAxis axis;
   std::vector<double> angles_deg;  ///< Turntable angle per view (turntable mode).
   int edges = 0, loop_edges = 0, outlier_edges = 0, recovered_views = 0;
+  /// posegraph: the graph's edges as last solved (indices into the input), with each edge's chi^2 at the
+  /// solution and whether the robust loss took it for an outlier (PoseGraphSummary), for reports.
+  std::vector<PoseGraphEdge> graph_edges;
+  std::vector<double> edge_chi2;
+  std::vector<char> edge_outlier;
   /// posegraph: wall milliseconds of each phase (loop detection, edges, solves, second chance).
   std::map<std::string, double> phase_milliseconds;
 };
