@@ -1,6 +1,12 @@
 #include "kinect3d_modeling/reconstruction_pipeline.h"
 
+#include <algorithm>
 #include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <thread>
 
 #include <opencv2/imgproc.hpp>
 
@@ -61,10 +67,12 @@ ReconstructionPipeline::ReconstructionPipeline(const ReconstructionPipelineParam
       superres_(parameters.superres),
       registration_(parameters.registration) {}
 
-void ReconstructionPipeline::addView(const RGBDFrame& input, ViewOutcome& outcome) {
-  outcome = ViewOutcome();
+void ReconstructionPipeline::prepare(const RGBDFrame& input, PreparedView& prepared) const {
+  prepared = PreparedView();
+  ViewOutcome& outcome = prepared.outcome;
   outcome.view_id = input.view_id;
-  RGBDFrame frame = input;
+  RGBDFrame& frame = prepared.frame;
+  frame = input;
   try {
     frame.validate("view " + std::to_string(input.view_id));
 
@@ -79,8 +87,7 @@ void ReconstructionPipeline::addView(const RGBDFrame& input, ViewOutcome& outcom
         // Registering the whole scene (screen and turntable included) would give a wrong model; keep the
         // view out of it and say why.
         outcome.status = "segmentation failed: " + result.message;
-        outcomes_.push_back(outcome);
-        features_.emplace_back();
+        prepared.failed = true;
         return;
       }
       frame = std::move(segmented);
@@ -109,7 +116,28 @@ void ReconstructionPipeline::addView(const RGBDFrame& input, ViewOutcome& outcom
       frame = std::move(upsampled);
       outcome.milliseconds["superres"] = millisecondsSince(start);
     }
+  } catch (const InputError& e) {
+    outcome.status = e.what();
+    prepared.failed = true;
+  }
+}
 
+void ReconstructionPipeline::addView(const RGBDFrame& input, ViewOutcome& outcome) {
+  PreparedView prepared;
+  prepare(input, prepared);
+  addPrepared(std::move(prepared), outcome);
+}
+
+void ReconstructionPipeline::addPrepared(PreparedView&& prepared, ViewOutcome& outcome) {
+  outcome = std::move(prepared.outcome);
+  const RGBDFrame& frame = prepared.frame;
+  if (prepared.failed) {
+    outcome.registered = false;
+    outcomes_.push_back(outcome);
+    features_.emplace_back();
+    return;
+  }
+  try {
     auto start = std::chrono::steady_clock::now();
     registration_.addView(frame, outcome.registration);
     outcome.milliseconds["registration"] = millisecondsSince(start);
@@ -134,6 +162,68 @@ void ReconstructionPipeline::addView(const RGBDFrame& input, ViewOutcome& outcom
     features = extracted;
   }
   features_.push_back(outcome.registration.cloud ? features : nullptr);
+}
+
+void ReconstructionPipeline::addViews(const std::function<bool(RGBDFrame&)>& next,
+                                      const std::function<void(const ViewOutcome&)>& done, size_t ahead) {
+  ahead = std::max<size_t>(1, ahead);
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::deque<PreparedView> ready;
+  bool finished = false, stop = false;
+  std::exception_ptr error;
+  // The producer: read and prepare, at most `ahead` views waiting. Registration depends on the views in
+  // order and stays on this thread, so the outcomes do not depend on the threads' timing.
+  std::thread producer([&] {
+    try {
+      while (true) {
+        {
+          std::unique_lock<std::mutex> lock(mutex);
+          changed.wait(lock, [&] { return stop || ready.size() < ahead; });
+          if (stop) break;
+        }
+        RGBDFrame frame;
+        if (!next(frame)) break;
+        PreparedView prepared;
+        prepare(frame, prepared);
+        std::lock_guard<std::mutex> lock(mutex);
+        ready.push_back(std::move(prepared));
+        changed.notify_all();
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex);
+      error = std::current_exception();
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    finished = true;
+    changed.notify_all();
+  });
+  try {
+    while (true) {
+      PreparedView prepared;
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        changed.wait(lock, [&] { return !ready.empty() || finished; });
+        if (ready.empty()) break;  // finished, nothing left
+        prepared = std::move(ready.front());
+        ready.pop_front();
+        changed.notify_all();
+      }
+      ViewOutcome outcome;
+      addPrepared(std::move(prepared), outcome);
+      done(outcome);
+    }
+  } catch (...) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      stop = true;
+      changed.notify_all();
+    }
+    producer.join();
+    throw;
+  }
+  producer.join();
+  if (error) std::rethrow_exception(error);
 }
 
 void ReconstructionPipeline::align(GlobalAlignmentResult& result) {

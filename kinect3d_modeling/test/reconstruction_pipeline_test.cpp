@@ -1,10 +1,13 @@
 #include "kinect3d_modeling/reconstruction_pipeline.h"
 
 #include <cmath>
+#include <stdexcept>
 
 #include <gtest/gtest.h>
 
+#include "kinect3d_capture/builtin_objects.h"
 #include "kinect3d_capture/error.h"
+#include "kinect3d_capture/turntable_simulator.h"
 
 namespace kinect3d {
 namespace {
@@ -63,6 +66,72 @@ TEST(KeptFrame, ParsesTheNamesAndRejectsOthers) {
   EXPECT_EQ(parseKeptFrame("denoised"), KeptFrame::kDenoised);
   EXPECT_EQ(parseKeptFrame("registered"), KeptFrame::kRegistered);
   EXPECT_THROW(parseKeptFrame("raw"), InputError);
+}
+
+// Six views of the built-in box (the simulator's green screen: segmentation, denoising and registration all
+// run), the fourth one broken (depth of another size): addViews must give the outcomes addView gives one by
+// one, in scan order, the broken view failed and the others registered.
+std::vector<RGBDFrame> boxScan() {
+  TurntableSimulatorParams sim;
+  sim.views = 24;
+  const TurntableSimulator simulator(makeBuiltinObject("box"), sim);
+  std::vector<RGBDFrame> frames;
+  for (size_t i = 0; i < 6; ++i) {
+    frames.push_back(simulator.renderView(i).frame);
+    frames.back().view_id = static_cast<uint32_t>(i);
+  }
+  frames[3].depth = cv::Mat(240, 320, CV_32FC1, cv::Scalar(0.8f));
+  return frames;
+}
+
+TEST(ReconstructionPipeline, AddViewsOverlappedGivesTheOutcomesOfAddViewInOrder) {
+  const std::vector<RGBDFrame> frames = boxScan();
+  ReconstructionPipelineParameters params;
+  params.kept_frame = KeptFrame::kDenoised;
+  ReconstructionPipeline one_by_one(params);
+  for (const RGBDFrame& f : frames) {
+    ViewOutcome o;
+    one_by_one.addView(f, o);
+  }
+  ReconstructionPipeline overlapped(params);
+  size_t next = 0;
+  std::vector<uint32_t> done_order;
+  overlapped.addViews(
+      [&](RGBDFrame& f) {
+        if (next >= frames.size()) return false;
+        f = frames[next++];
+        return true;
+      },
+      [&](const ViewOutcome& o) { done_order.push_back(o.view_id); }, 2);
+  ASSERT_EQ(overlapped.outcomes().size(), frames.size());
+  EXPECT_EQ(done_order, (std::vector<uint32_t>{0, 1, 2, 3, 4, 5}));
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const ViewOutcome& a = one_by_one.outcomes()[i];
+    const ViewOutcome& b = overlapped.outcomes()[i];
+    EXPECT_EQ(b.view_id, i);
+    EXPECT_EQ(a.registered, b.registered) << "view " << i;
+    EXPECT_EQ(a.status, b.status) << "view " << i;
+    EXPECT_TRUE(a.pose.isApprox(b.pose, 1e-12)) << "view " << i;
+    EXPECT_EQ(static_cast<bool>(a.frame), static_cast<bool>(b.frame)) << "view " << i;
+  }
+  EXPECT_FALSE(overlapped.outcomes()[3].registered);
+  for (size_t i : {0, 1, 2, 4, 5}) EXPECT_TRUE(overlapped.outcomes()[i].registered) << "view " << i;
+}
+
+TEST(ReconstructionPipeline, AddViewsStopsAndRethrowsWhenTheReaderThrows) {
+  const std::vector<RGBDFrame> frames = boxScan();
+  ReconstructionPipeline pipeline(ReconstructionPipelineParameters{});
+  size_t next = 0, done = 0;
+  EXPECT_THROW(pipeline.addViews(
+                   [&](RGBDFrame& f) {
+                     if (next == 2) throw std::runtime_error("disk gone");
+                     f = frames[next++];
+                     return true;
+                   },
+                   [&](const ViewOutcome&) { ++done; }),
+               std::runtime_error);
+  EXPECT_EQ(done, 2u);  // the views read before the failure were still registered
+  EXPECT_EQ(pipeline.outcomes().size(), 2u);
 }
 
 }  // namespace

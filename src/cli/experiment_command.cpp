@@ -129,12 +129,15 @@ Cell runOurs(const std::vector<const RGBDFrame*>& frames, const Config& config, 
   params.denoiser.method = config.denoise;
   params.superres.factor = config.superres;
   ReconstructionPipeline pipeline(params);
-  for (size_t k = 0; k < frames.size(); ++k) {
-    RGBDFrame frame = *frames[k];
-    frame.view_id = static_cast<uint32_t>(k);
-    ViewOutcome outcome;
-    pipeline.addView(frame, outcome);
-  }
+  size_t next = 0;  // the next view is prepared on the second core while this one registers
+  pipeline.addViews(
+      [&](RGBDFrame& frame) {
+        if (next >= frames.size()) return false;
+        frame = *frames[next];
+        frame.view_id = static_cast<uint32_t>(next++);
+        return true;
+      },
+      [](const ViewOutcome&) {});
   GlobalAlignmentResult alignment;
   pipeline.align(alignment);
   std::vector<ModelViewInput> inputs;

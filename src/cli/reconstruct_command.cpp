@@ -8,6 +8,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <mutex>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -145,49 +148,80 @@ int runReconstruct(int argc, char** argv) {
       max_views > 0 ? std::min(max_views, (source->size() + every - 1) / every) : (source->size() + every - 1) / every;
   ProgressBar progress(planned, "views");
   std::map<std::string, double> stage_ms;
-  for (size_t i = 0; i < source->size(); i += every) {
-    if (max_views > 0 && used >= max_views) break;
-    RGBDFrame frame;
-    try {
-      frame = source->read(i);
-    } catch (const InputError& e) {
-      std::fprintf(stderr, "warning: frame %zu skipped: %s\n", i, e.what());
-      views_json.push_back({{"frame", i}, {"registered", false}, {"status", e.what()}});
-      continue;
-    }
-    frame.view_id = static_cast<uint32_t>(used++);
-    ViewOutcome outcome;
-    pipeline.addView(frame, outcome);
-    for (const auto& [stage, ms] : outcome.milliseconds) stage_ms[stage] += ms;
-    const PairwiseResult& r = outcome.registration.result;
-    UsedView u;
-    u.frame = i;
-    u.stamp = frame.stamp;
-    u.json = {{"frame", i},
-              {"view", outcome.view_id},
-              {"registered", outcome.registered},
-              {"status", outcome.status},
-              {"sift_matches", r.sift_matches},
-              {"ransac_inliers", r.ransac_inliers},
-              {"coarse_method", r.coarse_method},
-              {"icp_iterations", r.icp_iterations},
-              {"fitness", r.fitness},
-              {"rmse", r.rmse},
-              {"milliseconds", outcome.milliseconds}};
-    // Ground truth relative to the first used view, which is our `object` frame.
-    if (const auto gt = source->groundTruth(i)) {
-      if (!gt0) gt0 = *gt;
-      u.truth = gt0->inverse() * *gt;
-    }
-    used_views.push_back(std::move(u));
-    char line[512];
-    std::snprintf(line, sizeof line, "  view %3u: %-10s %s", outcome.view_id,
-                  outcome.registered ? "registered" : "NOT MERGED", outcome.status.c_str());
-    // On a terminal the bar replaces the per-view lines; views that were not merged stay visible.
-    progress.update(used,
-                    "view " + std::to_string(outcome.view_id) + (outcome.registered ? " registered" : " NOT MERGED"),
-                    line, !outcome.registered);
-  }
+  // The next view is read, segmented and denoised on a second thread while this one registers
+  // (ReconstructionPipeline::addViews); what the reading thread learns about each view waits in `read`.
+  struct ReadView {
+    size_t frame = 0;
+    double stamp = 0.0;
+    std::optional<Eigen::Isometry3d> truth;
+  };
+  std::mutex read_mutex;
+  std::map<uint32_t, ReadView> read;
+  size_t next_frame = 0;
+  pipeline.addViews(
+      [&](RGBDFrame& frame) {
+        for (; next_frame < source->size(); next_frame += every) {
+          if (max_views > 0 && used >= max_views) return false;
+          const size_t i = next_frame;
+          try {
+            frame = source->read(i);
+          } catch (const InputError& e) {
+            std::fprintf(stderr, "warning: frame %zu skipped: %s\n", i, e.what());
+            std::lock_guard<std::mutex> lock(read_mutex);
+            views_json.push_back({{"frame", i}, {"registered", false}, {"status", e.what()}});
+            continue;
+          }
+          frame.view_id = static_cast<uint32_t>(used++);
+          ReadView r;
+          r.frame = i;
+          r.stamp = frame.stamp;
+          // Ground truth relative to the first used view, which is our `object` frame.
+          if (const auto gt = source->groundTruth(i)) {
+            if (!gt0) gt0 = *gt;
+            r.truth = gt0->inverse() * *gt;
+          }
+          std::lock_guard<std::mutex> lock(read_mutex);
+          read[frame.view_id] = r;
+          next_frame += every;
+          return true;
+        }
+        return false;
+      },
+      [&](const ViewOutcome& outcome) {
+        for (const auto& [stage, ms] : outcome.milliseconds) stage_ms[stage] += ms;
+        const PairwiseResult& r = outcome.registration.result;
+        ReadView view;
+        size_t done = 0;
+        {
+          std::lock_guard<std::mutex> lock(read_mutex);
+          view = read.at(outcome.view_id);
+          read.erase(outcome.view_id);
+          done = outcome.view_id + 1;
+        }
+        UsedView u;
+        u.frame = view.frame;
+        u.stamp = view.stamp;
+        u.truth = view.truth;
+        u.json = {{"frame", view.frame},
+                  {"view", outcome.view_id},
+                  {"registered", outcome.registered},
+                  {"status", outcome.status},
+                  {"sift_matches", r.sift_matches},
+                  {"ransac_inliers", r.ransac_inliers},
+                  {"coarse_method", r.coarse_method},
+                  {"icp_iterations", r.icp_iterations},
+                  {"fitness", r.fitness},
+                  {"rmse", r.rmse},
+                  {"milliseconds", outcome.milliseconds}};
+        used_views.push_back(std::move(u));
+        char line[512];
+        std::snprintf(line, sizeof line, "  view %3u: %-10s %s", outcome.view_id,
+                      outcome.registered ? "registered" : "NOT MERGED", outcome.status.c_str());
+        // On a terminal the bar replaces the per-view lines; views that were not merged stay visible.
+        progress.update(
+            done, "view " + std::to_string(outcome.view_id) + (outcome.registered ? " registered" : " NOT MERGED"),
+            line, !outcome.registered);
+      });
   progress.update(used, "global alignment");
 
   nlohmann::json alignment_json;

@@ -4,6 +4,7 @@
 // pairwise registration (3.2.2) -> global alignment of the loop (3.2.3, align()). The nodes run the same stage
 // libraries one per process; this class only sequences them and keeps per-stage timings, so both give the same model
 // for the same options.
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -76,6 +77,14 @@ struct ViewOutcome {
   std::shared_ptr<const RGBDFrame> frame;
 };
 
+/// A view after the stages before registration (segmentation, denoising, super-resolution): what
+/// ReconstructionPipeline::prepare() makes and addPrepared() registers.
+struct PreparedView {
+  RGBDFrame frame;      ///< The view registration will see.
+  ViewOutcome outcome;  ///< View id, the stages' milliseconds, the kept frame; or why the view failed.
+  bool failed = false;  ///< A stage failed (outcome.status says which): the view is not registered.
+};
+
 /// `frame` cropped to the bounding box of its object pixels (mask, or valid depth without a mask) grown by
 /// `margin` pixels, images deep-copied and the principal point shifted so every pixel keeps its ray. An
 /// empty object gives an empty (0 x 0) frame.
@@ -89,6 +98,21 @@ class ReconstructionPipeline {
   /// Runs one view through every stage. Never throws for a bad view: the failure is reported in
   /// `outcome` (the view is kept out of the model) and the scan goes on.
   void addView(const RGBDFrame& frame, ViewOutcome& outcome);
+
+  /// The stages of addView() before registration. They keep no state from view to view, so the next
+  /// view's prepare() may run on another thread while addPrepared() registers this one (one prepare() at a
+  /// time: the stages reuse scratch buffers). Never throws for a bad view.
+  void prepare(const RGBDFrame& frame, PreparedView& prepared) const;
+  /// Registers a prepared view (in scan order) and records its outcome; addView = prepare + addPrepared.
+  void addPrepared(PreparedView&& prepared, ViewOutcome& outcome);
+
+  /// addView() on every frame `next` gives, on both cores: a second thread reads and prepares up to
+  /// `ahead` views ahead while this one registers (a bounded producer / consumer). The outcomes are the
+  /// same, in the same order, as addView() one by one. `next(frame)` fills the next frame, false at the
+  /// end; it runs on the preparing thread, one call at a time. `done(outcome)` runs on the calling thread
+  /// after each view's registration. An exception from `next` or `done` stops both threads and is rethrown.
+  void addViews(const std::function<bool(RGBDFrame&)>& next, const std::function<void(const ViewOutcome&)>& done,
+                size_t ahead = 2);
 
   /// Global alignment (3.2.3) of the views added so far: detects the loop closure, corrects the poses
   /// of outcomes() (ViewOutcome::pose) and returns what it did; poses stay pairwise when it cannot.
