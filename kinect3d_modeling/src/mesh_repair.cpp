@@ -16,15 +16,56 @@ namespace {
 
 uint64_t edgeKey(uint32_t a, uint32_t b) { return (static_cast<uint64_t>(std::min(a, b)) << 32) | std::max(a, b); }
 
-// For each undirected edge: the triangles using it.
-std::unordered_map<uint64_t, std::vector<uint32_t>> edgeFaces(const std::vector<pcl::Vertices>& triangles) {
-  std::unordered_map<uint64_t, std::vector<uint32_t>> faces;
-  faces.reserve(triangles.size() * 2);
-  for (uint32_t f = 0; f < triangles.size(); ++f) {
-    const auto& v = triangles[f].vertices;
-    for (int k = 0; k < 3; ++k) faces[edgeKey(v[k], v[(k + 1) % 3])].push_back(f);
+// For each undirected edge: the triangles using it, as one sorted array of (edge, triangle) pairs, each edge's
+// triangles a run in increasing order. A hash map of vectors did the same with one allocation per edge: on a
+// 230 k-triangle mesh that made the repair steps cost as much as a third of GP3.
+class EdgeFaces {
+ public:
+  using Entry = std::pair<uint64_t, uint32_t>;
+  explicit EdgeFaces(const std::vector<pcl::Vertices>& triangles) {
+    entries_.reserve(3 * triangles.size());
+    for (uint32_t f = 0; f < triangles.size(); ++f) {
+      const auto& v = triangles[f].vertices;
+      for (int k = 0; k < 3; ++k) entries_.emplace_back(edgeKey(v[k], v[(k + 1) % 3]), f);
+    }
+    std::sort(entries_.begin(), entries_.end());
   }
-  return faces;
+  /// The triangles of edge `key`, in increasing order (an empty range for an unknown edge).
+  std::pair<const Entry*, const Entry*> of(uint64_t key) const {
+    const auto range = std::equal_range(entries_.begin(), entries_.end(), Entry(key, 0u),
+                                        [](const Entry& a, const Entry& b) { return a.first < b.first; });
+    return {entries_.data() + (range.first - entries_.begin()), entries_.data() + (range.second - entries_.begin())};
+  }
+  /// fn(key, first, count) for each edge, in increasing key order; first[i].second are its triangles.
+  template <class Fn>
+  void forEach(Fn fn) const {
+    for (size_t i = 0; i < entries_.size();) {
+      size_t j = i + 1;
+      while (j < entries_.size() && entries_[j].first == entries_[i].first) ++j;
+      fn(entries_[i].first, entries_.data() + i, j - i);
+      i = j;
+    }
+  }
+
+ private:
+  std::vector<Entry> entries_;
+};
+
+// Marks the triangles that repeat the vertex set of an earlier one (`candidates[f]` false ones are ignored).
+std::vector<uint8_t> duplicates(const std::vector<pcl::Vertices>& triangles, const std::vector<uint8_t>& candidates) {
+  std::vector<std::pair<std::array<uint32_t, 3>, uint32_t>> keys;
+  keys.reserve(triangles.size());
+  for (uint32_t f = 0; f < triangles.size(); ++f) {
+    if (!candidates[f]) continue;
+    std::array<uint32_t, 3> s = {triangles[f].vertices[0], triangles[f].vertices[1], triangles[f].vertices[2]};
+    std::sort(s.begin(), s.end());
+    keys.emplace_back(s, f);
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<uint8_t> repeated(triangles.size(), 0);
+  for (size_t i = 1; i < keys.size(); ++i)
+    if (keys[i].first == keys[i - 1].first) repeated[keys[i].second] = 1;  // the first (lowest index) stays
+  return repeated;
 }
 
 // +1 when triangle t traverses a -> b, -1 when b -> a, 0 when it does not contain the edge.
@@ -54,9 +95,9 @@ MeshQuality checkMesh(const pcl::PolygonMesh& mesh) {
   } else {
     q.uncoloured = q.vertices;
   }
-  std::set<std::array<uint32_t, 3>> seen;
-  std::vector<pcl::Vertices> kept;
-  for (const auto& t : mesh.polygons) {
+  std::vector<uint8_t> proper(mesh.polygons.size(), 0);
+  for (size_t f = 0; f < mesh.polygons.size(); ++f) {
+    const auto& t = mesh.polygons[f];
     if (t.vertices.size() != 3 || *std::max_element(t.vertices.begin(), t.vertices.end()) >= xyz.size()) {
       ++q.degenerate;
       continue;
@@ -67,43 +108,48 @@ MeshQuality checkMesh(const pcl::PolygonMesh& mesh) {
       ++q.degenerate;
       continue;
     }
-    std::array<uint32_t, 3> s = {a, b, c};
-    std::sort(s.begin(), s.end());
-    if (!seen.insert(s).second) {
+    proper[f] = 1;
+  }
+  const std::vector<uint8_t> repeated = duplicates(mesh.polygons, proper);
+  std::vector<pcl::Vertices> kept;
+  for (size_t f = 0; f < mesh.polygons.size(); ++f) {
+    if (!proper[f]) continue;
+    if (repeated[f]) {
       ++q.duplicate;
       continue;
     }
-    kept.push_back(t);
+    kept.push_back(mesh.polygons[f]);
   }
-  const auto faces = edgeFaces(kept);
-  q.edges = faces.size();
-  for (const auto& [key, f] : faces) {
-    if (f.size() == 1) ++q.boundary_edges;
-    if (f.size() > 2) ++q.non_manifold_edges;
-    if (f.size() == 2) {
+  const EdgeFaces faces(kept);
+  faces.forEach([&](uint64_t key, const EdgeFaces::Entry* f, size_t n) {
+    ++q.edges;
+    if (n == 1) ++q.boundary_edges;
+    if (n > 2) ++q.non_manifold_edges;
+    if (n == 2) {
       const uint32_t a = static_cast<uint32_t>(key >> 32), b = static_cast<uint32_t>(key & 0xffffffffu);
-      if (direction(kept[f[0]], a, b) == direction(kept[f[1]], a, b)) ++q.inconsistent_edges;
+      if (direction(kept[f[0].second], a, b) == direction(kept[f[1].second], a, b)) ++q.inconsistent_edges;
     }
-  }
+  });
   return q;
 }
 
 size_t cleanMesh(ViewCloud& vertices, std::vector<pcl::Vertices>& triangles) {
-  std::set<std::array<uint32_t, 3>> seen;
-  std::vector<pcl::Vertices> kept;
-  kept.reserve(triangles.size());
-  for (const auto& t : triangles) {
+  std::vector<uint8_t> proper(triangles.size(), 0);
+  for (size_t f = 0; f < triangles.size(); ++f) {
+    const auto& t = triangles[f];
     if (t.vertices.size() != 3) continue;
     const uint32_t a = t.vertices[0], b = t.vertices[1], c = t.vertices[2];
     if (a >= vertices.size() || b >= vertices.size() || c >= vertices.size() || a == b || b == c || a == c) continue;
     const Eigen::Vector3f pa = vertices[a].getVector3fMap(), pb = vertices[b].getVector3fMap(),
                           pc = vertices[c].getVector3fMap();
     if (!pa.allFinite() || !pb.allFinite() || !pc.allFinite() || !((pb - pa).cross(pc - pa).norm() > 0)) continue;
-    std::array<uint32_t, 3> s = {a, b, c};
-    std::sort(s.begin(), s.end());
-    if (!seen.insert(s).second) continue;
-    kept.push_back(t);
+    proper[f] = 1;
   }
+  const std::vector<uint8_t> repeated = duplicates(triangles, proper);
+  std::vector<pcl::Vertices> kept;
+  kept.reserve(triangles.size());
+  for (size_t f = 0; f < triangles.size(); ++f)
+    if (proper[f] && !repeated[f]) kept.push_back(triangles[f]);
   const size_t dropped = triangles.size() - kept.size();
   std::vector<int64_t> remap(vertices.size(), -1);
   ViewCloud used;
@@ -124,7 +170,7 @@ size_t cleanMesh(ViewCloud& vertices, std::vector<pcl::Vertices>& triangles) {
 }
 
 size_t orientMesh(const ViewCloud& vertices, std::vector<pcl::Vertices>& triangles) {
-  const auto faces = edgeFaces(triangles);
+  const EdgeFaces faces(triangles);
   std::vector<int> component(triangles.size(), -1);
   size_t flipped = 0;
   int components = 0;
@@ -141,9 +187,9 @@ size_t orientMesh(const ViewCloud& vertices, std::vector<pcl::Vertices>& triangl
       const auto& v = triangles[f].vertices;
       for (int k = 0; k < 3; ++k) {
         const uint32_t a = v[k], b = v[(k + 1) % 3];
-        const auto& shared = faces.at(edgeKey(a, b));
-        if (shared.size() != 2) continue;  // boundary or non-manifold: do not propagate across
-        const uint32_t g = shared[0] == f ? shared[1] : shared[0];
+        const auto shared = faces.of(edgeKey(a, b));
+        if (shared.second - shared.first != 2) continue;  // boundary or non-manifold: do not propagate across
+        const uint32_t g = shared.first[0].second == f ? shared.first[1].second : shared.first[0].second;
         if (component[g] >= 0) continue;
         // Consistent neighbours traverse the shared edge the other way.
         if (direction(triangles[g], a, b) == 1) {
@@ -172,13 +218,13 @@ size_t orientMesh(const ViewCloud& vertices, std::vector<pcl::Vertices>& triangl
   }
   // What a walk cannot make consistent (a fold of a greedy triangulation is not orientable): drop both
   // triangles of each edge still traversed the same way by them.
-  const auto after = edgeFaces(triangles);
   std::vector<uint8_t> drop(triangles.size(), 0);
-  for (const auto& [key, f] : after) {
-    if (f.size() != 2) continue;
+  EdgeFaces(triangles).forEach([&](uint64_t key, const EdgeFaces::Entry* f, size_t n) {
+    if (n != 2) return;
     const uint32_t a = static_cast<uint32_t>(key >> 32), b = static_cast<uint32_t>(key & 0xffffffffu);
-    if (direction(triangles[f[0]], a, b) == direction(triangles[f[1]], a, b)) drop[f[0]] = drop[f[1]] = 1;
-  }
+    if (direction(triangles[f[0].second], a, b) == direction(triangles[f[1].second], a, b))
+      drop[f[0].second] = drop[f[1].second] = 1;
+  });
   std::vector<pcl::Vertices> kept;
   for (size_t f = 0; f < triangles.size(); ++f)
     if (!drop[f]) kept.push_back(triangles[f]);
@@ -210,18 +256,18 @@ size_t removeSmallComponents(ViewCloud& vertices, std::vector<pcl::Vertices>& tr
 }
 
 size_t closeHoles(ViewCloud& vertices, std::vector<pcl::Vertices>& triangles, size_t max_edges) {
-  const auto faces = edgeFaces(triangles);
   // Boundary half-edges a -> b as their triangle traverses them; a hole loop follows them head to tail.
-  std::unordered_map<uint32_t, std::vector<uint32_t>> next;
-  for (const auto& [key, f] : faces) {
-    if (f.size() != 1) continue;
+  // (An ordered map: the loops are found in the same order on every run and build.)
+  std::map<uint32_t, std::vector<uint32_t>> next;
+  EdgeFaces(triangles).forEach([&](uint64_t key, const EdgeFaces::Entry* f, size_t n) {
+    if (n != 1) return;
     const uint32_t a = static_cast<uint32_t>(key >> 32), b = static_cast<uint32_t>(key & 0xffffffffu);
-    if (direction(triangles[f[0]], a, b) == 1) {
+    if (direction(triangles[f[0].second], a, b) == 1) {
       next[a].push_back(b);
     } else {
       next[b].push_back(a);
     }
-  }
+  });
   std::set<uint32_t> used;
   size_t closed = 0;
   for (const auto& [start, outs] : next) {

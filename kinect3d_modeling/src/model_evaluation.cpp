@@ -190,8 +190,23 @@ void ModelEvaluator::compute(const ViewCloud& model_in, const TriangleMesh& refe
                                          std::to_string(repetitions) + " trials found no RANSAC pose (identity kept)";
   }
 
-  std::vector<int> index(1);
-  std::vector<float> sq(1);
+  const int threads = std::max(1, parameters_.threads);
+  // Squared distance of each of `points` (indexed by `order`, first n) to its nearest point of `tree`, on
+  // `threads` threads, each result in its own slot.
+  auto nearest = [threads](const pcl::KdTreeFLANN<pcl::PointXYZ>& tree, const XyzCloud& points, const size_t* order,
+                           size_t n, std::vector<float>& out) {
+    out.assign(n, 0.f);
+#pragma omp parallel num_threads(threads)
+    {
+      std::vector<int> index(1);
+      std::vector<float> sq(1);
+#pragma omp for schedule(static)
+      for (int64_t i = 0; i < static_cast<int64_t>(n); ++i) {
+        if (tree.nearestKSearch(points[order ? order[i] : static_cast<size_t>(i)], 1, index, sq) > 0) out[i] = sq[0];
+      }
+    }
+  };
+  std::vector<float> sq;
   std::vector<double> all_distances;
   std::vector<size_t> order(model_xyz_raw.size());
   std::iota(order.begin(), order.end(), 0);
@@ -199,11 +214,9 @@ void ModelEvaluator::compute(const ViewCloud& model_in, const TriangleMesh& refe
   for (int r = 0; r < repetitions; ++r) {
     pcl::transformPointCloud(model_xyz_raw, moved, transforms[r].cast<float>());
     std::shuffle(order.begin(), order.end(), rng);
+    nearest(reference_tree, moved, order.data(), result.sampled, sq);
     double sum_sq = 0;
-    for (size_t i = 0; i < result.sampled; ++i) {
-      reference_tree.nearestKSearch(moved[order[i]], 1, index, sq);
-      sum_sq += sq[0];
-    }
+    for (size_t i = 0; i < result.sampled; ++i) sum_sq += sq[i];
     result.trial_rmse_mm.push_back(1000.0 * std::sqrt(sum_sq / result.sampled));  // eq. 3.7
   }
   for (double t : result.trial_rmse_mm) result.rmse_mm += t / repetitions;
@@ -212,11 +225,9 @@ void ModelEvaluator::compute(const ViewCloud& model_in, const TriangleMesh& refe
 
   // Distances both ways with the first trial's pose.
   pcl::transformPointCloud(model_xyz_raw, moved, transforms[0].cast<float>());
+  nearest(reference_tree, moved, nullptr, moved.size(), sq);
   all_distances.reserve(moved.size());
-  for (const auto& p : moved) {
-    reference_tree.nearestKSearch(p, 1, index, sq);
-    all_distances.push_back(std::sqrt(sq[0]));
-  }
+  for (float d : sq) all_distances.push_back(std::sqrt(d));
   std::sort(all_distances.begin(), all_distances.end());
   result.mean_mm = 1000.0 * std::accumulate(all_distances.begin(), all_distances.end(), 0.0) / all_distances.size();
   result.median_mm = 1000.0 * all_distances[all_distances.size() / 2];
@@ -231,10 +242,12 @@ void ModelEvaluator::compute(const ViewCloud& model_in, const TriangleMesh& refe
   size_t covered = 0;
   std::vector<double> back;
   const size_t step = std::max<size_t>(1, surface->size() / 20000);
-  for (size_t i = 0; i < surface->size(); i += step) {
-    model_tree.nearestKSearch((*surface)[i], 1, index, sq);
-    covered += sq[0] <= limit;
-    back.push_back(std::sqrt(sq[0]));
+  std::vector<size_t> every_step;
+  for (size_t i = 0; i < surface->size(); i += step) every_step.push_back(i);
+  nearest(model_tree, *surface, every_step.data(), every_step.size(), sq);
+  for (float d : sq) {
+    covered += d <= limit;
+    back.push_back(std::sqrt(d));
   }
   result.completeness = back.empty() ? 0.0 : static_cast<double>(covered) / back.size();
   result.completeness_median_mm = 1000.0 * median(back);

@@ -35,6 +35,9 @@ struct ModelEvaluationParameters {
   float align_voxel = 0.f;
   /// F-score thresholds tau (m).
   std::vector<double> fscore_thresholds = {0.001, 0.002};
+  /// Threads of the nearest-neighbour queries (each query's distance has its own slot and the sums run in
+  /// order afterwards, so the figures do not depend on the count).
+  int threads = 2;
 };
 
 struct FScore {
