@@ -280,20 +280,56 @@ void ModelBuilder::compute(const std::vector<ModelViewInput>& inputs, BuiltModel
       // (PCL's default sqr_gauss_param = radius^2). Normals come out of the fit.
       pcl::MovingLeastSquares<ViewPoint, ViewPoint> mls;
       mls.setInputCloud(cleaned);
-      mls.setSearchMethod(pcl::make_shared<pcl::search::KdTree<ViewPoint>>());
+      // Unsorted radius search: the fit sums over the neighbours in any order, and sorting ~100 of them per
+      // point costs as much as a tenth of MLS.
+      mls.setSearchMethod(pcl::make_shared<pcl::search::KdTree<ViewPoint>>(false));
       mls.setSearchRadius(model.mls_radius);
       mls.setPolynomialOrder(P.mls_polynomial_order);
       mls.setComputeNormals(true);
       mls.setNumberOfThreads(std::max(1, P.threads));
+      if (P.mls_sample_voxels > 0) {
+        // Stratified: the cells hold the fused points; every cell keeps its share n * r of fits (r = cells /
+        // points: one fit per cell on average), the fractional part by a pseudo-random draw fixed by the cell.
+        // A cell of a thick shell keeps one or two of its points, an isolated stray point stays with
+        // probability r like any other point, so the model's share of outliers (and eq. 3.7's RMSE) stays
+        // what it was with every point fitted. The cell's most confident points (summed weight) are kept.
+        const double inv = 1.0 / (P.mls_sample_voxels * model.voxel);
+        std::unordered_map<uint64_t, std::vector<int>> cells;
+        cells.reserve(cleaned->size());
+        for (int i = 0; i < static_cast<int>(cleaned->size()); ++i) {
+          const ViewPoint& q = (*cleaned)[i];
+          const uint64_t x = static_cast<uint64_t>(static_cast<int64_t>(std::floor(q.x * inv)) + (1 << 20));
+          const uint64_t y = static_cast<uint64_t>(static_cast<int64_t>(std::floor(q.y * inv)) + (1 << 20));
+          const uint64_t z = static_cast<uint64_t>(static_cast<int64_t>(std::floor(q.z * inv)) + (1 << 20));
+          cells[(x << 42) | (y << 21) | z].push_back(i);
+        }
+        const double r = static_cast<double>(cells.size()) / cleaned->size();
+        auto sample = pcl::make_shared<pcl::Indices>();
+        sample->reserve(cells.size() + 1);
+        for (auto& [key, members] : cells) {
+          uint64_t h = key * 0x9E3779B97F4A7C15ull;  // splitmix64 of the cell: the same draw on every run
+          h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
+          h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
+          h ^= h >> 31;
+          const double share = r * members.size(), u = static_cast<double>(h >> 11) * 0x1.0p-53;
+          const size_t keep =
+              std::min(members.size(), static_cast<size_t>(std::floor(share)) + (u < share - std::floor(share)));
+          std::partial_sort(members.begin(), members.begin() + keep, members.end(), [&](int a, int b) {
+            const float wa = (*cleaned)[a].curvature, wb = (*cleaned)[b].curvature;
+            return wa > wb || (wa == wb && a < b);
+          });
+          sample->insert(sample->end(), members.begin(), members.begin() + keep);
+        }
+        std::sort(sample->begin(), sample->end());  // the fused order, not the hash map's
+        mls.setIndices(sample);
+      }
       mls.process(*model.smoothed);
-      // MLS normals have an arbitrary sign: orient them like the fused normals (towards the cameras).
-      pcl::search::KdTree<ViewPoint> fused_tree;
-      fused_tree.setInputCloud(cleaned);
-      std::vector<int> k(1);
-      std::vector<float> d(1);
-      for (ViewPoint& p : model.smoothed->points) {
-        if (fused_tree.nearestKSearch(p, 1, k, d) < 1) continue;
-        const ViewPoint& q = (*cleaned)[k[0]];
+      // MLS normals have an arbitrary sign: orient them like the fused normal of the point each was projected
+      // from (towards the cameras); MLS says which one that is, no search needed.
+      const pcl::PointIndicesPtr from = mls.getCorrespondingIndices();
+      for (size_t i = 0; i < model.smoothed->size(); ++i) {
+        ViewPoint& p = (*model.smoothed)[i];
+        const ViewPoint& q = (*cleaned)[from->indices[i]];
         if (p.normal_x * q.normal_x + p.normal_y * q.normal_y + p.normal_z * q.normal_z < 0) {
           p.normal_x = -p.normal_x, p.normal_y = -p.normal_y, p.normal_z = -p.normal_z;
         }
@@ -323,10 +359,9 @@ void ModelBuilder::compute(const std::vector<ModelViewInput>& inputs, BuiltModel
     gp3.setMinimumAngle(M_PI / 18);
     gp3.setMaximumAngle(2 * M_PI / 3);
     gp3.setNormalConsistency(true);
-    auto tree = pcl::make_shared<pcl::search::KdTree<ViewPoint>>();
-    tree->setInputCloud(model.smoothed);
+    // GP3's reconstruct() gives the tree its cloud (building it once); setting it here would build it twice.
     gp3.setInputCloud(model.smoothed);
-    gp3.setSearchMethod(tree);
+    gp3.setSearchMethod(pcl::make_shared<pcl::search::KdTree<ViewPoint>>());
     std::vector<pcl::Vertices> polygons;
     gp3.reconstruct(polygons);
     model.milliseconds["gp3"] = millisecondsSince(start);

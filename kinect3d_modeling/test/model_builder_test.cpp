@@ -176,6 +176,31 @@ TEST(ModelBuilder, MlsReducesNoiseAndTheMeshKeepsVertexColours) {
   EXPECT_EQ(vertices[vertices.size() / 2].b, 10);
 }
 
+// mls_sample_voxels: on a noisy plane (sigma 1.5 mm, 1 mm voxels: the fused points form a shell several
+// voxels thick) fitting once per 1.5-voxel cell gives far fewer model points, as close to the plane as fitting
+// at every fused point (each fit still sees every neighbour), with the fused points' normal side.
+TEST(ModelBuilder, MlsSampleFitsOncePerCellAsWellAsAtEveryPoint) {
+  std::vector<ModelViewInput> views(3);
+  for (int k = 0; k < 3; ++k) views[k].cloud = noisyPlaneView(0.0015f, 10 + k);
+  ModelBuilderParameters p;
+  p.fusion_voxel = 0.001f;
+  p.mls_radius = 0.006f;
+  p.mls_sample_voxels = 0.f;
+  BuiltModel every, sampled;
+  ModelBuilder(p).compute(views, every);
+  p.mls_sample_voxels = 1.5f;
+  ModelBuilder(p).compute(views, sampled);
+  ASSERT_GT(every.smoothed->size(), 3000u);
+  EXPECT_LT(sampled.smoothed->size(), every.smoothed->size() * 3 / 4);
+  EXPECT_GT(sampled.smoothed->size(), 1200u);  // 60 x 60 mm: at least one point per 1.5 mm cell it crosses
+  const double fused = rmsFromPlane(*every.fused, 0.8f);
+  const double all = rmsFromPlane(*every.smoothed, 0.8f), some = rmsFromPlane(*sampled.smoothed, 0.8f);
+  EXPECT_LT(all, 0.6 * fused);
+  EXPECT_LT(some, 1.1 * all) << "every point " << all << " m, sampled " << some << " m";
+  for (const ViewPoint& q : *sampled.smoothed) ASSERT_LT(q.normal_z, 0.f) << "normal turned away from the views";
+  EXPECT_GT(sampled.triangles(), 1500u);
+}
+
 TEST(ModelBuilder, NoPointsIsAClearError) {
   std::vector<ModelViewInput> views(1);
   views[0].cloud = pcl::make_shared<ViewCloud>();

@@ -84,8 +84,11 @@ int runReconstruct(int argc, char** argv) {
       "MLS radius (m); 0 = mls-footprints x the footprint, < 0 = no MLS")(
       "mls-footprints", po::value(&builder.mls_footprints)->default_value(builder.mls_footprints),
       "automatic MLS radius in sensor pixel footprints")(
-      "edge-margin", po::value(&builder.sampling.edge_margin)->default_value(builder.sampling.edge_margin),
-      "sensor pixels removed at depth edges and the silhouette (0 keeps them)")(
+      "mls-sample-voxels", po::value(&builder.mls_sample_voxels)->default_value(builder.mls_sample_voxels),
+      "MLS fits (the model's points) at about one fused point per cell of this many fusion voxels (stratified); 0 = "
+      "every point")("edge-margin",
+                     po::value(&builder.sampling.edge_margin)->default_value(builder.sampling.edge_margin),
+                     "sensor pixels removed at depth edges and the silhouette (0 keeps them)")(
       "min-confidence", po::value(&builder.min_confidence)->default_value(builder.min_confidence),
       "points fusion: drop voxels whose summed noise weight is below this fraction of the median's")(
       "min-incidence", po::value(&builder.sampling.min_incidence)->default_value(builder.sampling.min_incidence),

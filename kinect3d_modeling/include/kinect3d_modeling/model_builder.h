@@ -53,6 +53,13 @@ struct ModelBuilderParameters {
   float mls_radius = 0.f;
   float mls_footprints = 4.5f;
   int mls_polynomial_order = 2;
+  /// MLS fits (and so the model's points) at about one fused point per cell of this many fusion voxels; each
+  /// fit still uses every fused point within the radius. Fused points lie in a shell about two voxels thick
+  /// (the readings' noise), so fitting every one of them gives about twice the points a surface sampled once per
+  /// voxel has, and MLS, GP3, colour and evaluation pay for all of them. Stratified: each cell keeps its share
+  /// (cells / points) of its points, its most confident ones, the fraction drawn at random per cell, so stray
+  /// points are thinned like the surface. 0 fits at every fused point.
+  float mls_sample_voxels = 1.5f;
   /// Greedy projection triangulation: the largest edge (metres; 0 = 6 voxels) and mu (an edge may be mu
   /// times the local point spacing).
   float mesh_max_edge = 0.f;
