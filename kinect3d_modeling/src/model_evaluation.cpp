@@ -8,6 +8,9 @@
 #include <pcl/common/transforms.h>
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/sample_consensus/ransac.h>
+#include <pcl/sample_consensus/sac_model_plane.h>
+#include <Eigen/Eigenvalues>
 
 #include "kinect3d_capture/error.h"
 #include "kinect3d_registration/fpfh_registration.h"
@@ -264,6 +267,102 @@ void ModelEvaluator::compute(const ViewCloud& model_in, const TriangleMesh& refe
     f.fscore = f.precision + f.recall > 0 ? 2 * f.precision * f.recall / (f.precision + f.recall) : 0.0;
     result.fscores.push_back(f);
   }
+}
+
+PlaneFlatness planeFlatness(const ViewCloud& model, const TriangleMesh& reference, const PlaneFlatnessParameters& P) {
+  if (model.empty()) throw InputError("plane flatness: the model has no points");
+  if (reference.vertices.empty() || reference.triangles.empty())
+    throw InputError("plane flatness: the reference has no surface (triangles)");
+  std::mt19937 rng(P.seed);
+  const XyzCloud::Ptr samples = sampleSurface(reference, P.reference_density, rng);
+  const int n = static_cast<int>(samples->size());
+  // Faces, one RANSAC plane after another on the samples not yet taken.
+  std::vector<int> label(n, -1);
+  std::vector<int> left(n);
+  std::iota(left.begin(), left.end(), 0);
+  PlaneFlatness out;
+  while (static_cast<int>(out.faces.size()) < P.max_faces &&
+         left.size() >= std::max<size_t>(3, static_cast<size_t>(P.min_face_fraction * n))) {
+    // RANSAC on at most 8000 of the samples left (fast), the face's inliers then among all of them.
+    std::vector<int> subset;
+    const size_t stride = std::max<size_t>(1, left.size() / 8000);
+    for (size_t i = 0; i < left.size(); i += stride) subset.push_back(left[i]);
+    auto plane_model = pcl::make_shared<pcl::SampleConsensusModelPlane<pcl::PointXYZ>>(samples, subset);
+    pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(plane_model, P.ransac_distance);
+    ransac.setMaxIterations(1000);
+    if (!ransac.computeModel()) break;
+    Eigen::VectorXf coefficients;
+    ransac.getModelCoefficients(coefficients);
+    const Eigen::Vector4f plane = coefficients / coefficients.head<3>().norm();
+    std::vector<int> inliers;
+    for (int i : left)
+      if (std::abs(plane.head<3>().dot((*samples)[i].getVector3fMap()) + plane[3]) <= P.ransac_distance)
+        inliers.push_back(i);
+    if (inliers.size() < P.min_face_fraction * n) break;
+    FaceFlatness face;
+    face.plane = plane.cast<double>();
+    face.area_m2 = inliers.size() / P.reference_density;
+    for (int i : inliers) label[i] = static_cast<int>(out.faces.size());
+    out.faces.push_back(face);
+    std::vector<int> rest;
+    for (int i : left)
+      if (label[i] < 0) rest.push_back(i);
+    left.swap(rest);
+  }
+  if (out.faces.empty()) return out;
+  // Interior samples: no sample of another face (or of no face) within edge_margin.
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(samples);
+  std::vector<uint8_t> interior(n, 0);
+  {
+    std::vector<int> k;
+    std::vector<float> d;
+    for (int i = 0; i < n; ++i) {
+      if (label[i] < 0) continue;
+      tree.radiusSearch((*samples)[i], static_cast<float>(P.edge_margin), k, d);
+      interior[i] = std::all_of(k.begin(), k.end(), [&](int j) { return label[j] == label[i]; });
+    }
+  }
+  // Model points per face.
+  std::vector<std::vector<Eigen::Vector3d>> points(out.faces.size());
+  std::vector<int> k(1);
+  std::vector<float> d(1);
+  for (const ViewPoint& q : model) {
+    if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) continue;
+    pcl::PointXYZ p(q.x, q.y, q.z);
+    if (tree.nearestKSearch(p, 1, k, d) < 1 || !interior[k[0]]) continue;
+    const int f = label[k[0]];
+    const Eigen::Vector3d x(q.x, q.y, q.z);
+    if (std::abs(out.faces[f].plane.head<3>().dot(x) + out.faces[f].plane[3]) > P.band) continue;
+    points[f].push_back(x);
+  }
+  double sum_fit = 0, sum_ref = 0;
+  for (size_t f = 0; f < out.faces.size(); ++f) {
+    FaceFlatness& face = out.faces[f];
+    face.model_points = points[f].size();
+    if (face.model_points < P.min_points) continue;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& x : points[f]) mean += x;
+    mean /= static_cast<double>(points[f].size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const auto& x : points[f]) cov += (x - mean) * (x - mean).transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+    const Eigen::Vector3d normal = eig.eigenvectors().col(0);  // smallest eigenvalue: the fitted plane's normal
+    double fit = 0, ref = 0;
+    for (const auto& x : points[f]) {
+      fit += std::pow(normal.dot(x - mean), 2);
+      ref += std::pow(face.plane.head<3>().dot(x) + face.plane[3], 2);
+    }
+    sum_fit += fit, sum_ref += ref;
+    out.model_points += face.model_points;
+    face.rms_mm = 1000.0 * std::sqrt(fit / face.model_points);
+    face.rms_to_reference_mm = 1000.0 * std::sqrt(ref / face.model_points);
+  }
+  if (out.model_points > 0) {
+    out.rms_mm = 1000.0 * std::sqrt(sum_fit / out.model_points);
+    out.rms_to_reference_mm = 1000.0 * std::sqrt(sum_ref / out.model_points);
+  }
+  return out;
 }
 
 }  // namespace kinect3d

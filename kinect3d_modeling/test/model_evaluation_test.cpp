@@ -1,5 +1,6 @@
 #include "kinect3d_modeling/model_evaluation.h"
 
+#include <functional>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -128,6 +129,73 @@ TEST(ModelEvaluation, MeanPointSpacingOfARegularGrid) {
   for (int i = 0; i < 20; ++i)
     for (int j = 0; j < 20; ++j) grid.vertices.emplace_back(0.002f * i, 0.002f * j, 0.f);
   EXPECT_NEAR(meanPointSpacing(grid), 0.002, 1e-6);
+}
+
+}  // namespace kinect3d
+
+namespace kinect3d {
+namespace {
+
+// Points on the box's surface moved along their face normal by `noise(x)`; the faces are the reference's.
+ViewCloud boxSurfaceWith(const TriangleMesh& box, const std::function<double(const Eigen::Vector3f&)>& offset) {
+  const std::vector<Eigen::Vector3f> samples = sampleMeshSurface(box, 2e5, 5);
+  ViewCloud model;
+  Eigen::Vector3f centre = Eigen::Vector3f::Zero();
+  for (const Eigen::Vector3f& v : box.vertices) centre += v;
+  centre /= static_cast<float>(box.vertices.size());
+  for (const Eigen::Vector3f& s : samples) {
+    // The box is axis-aligned: the face normal is the axis along which the point is farthest out.
+    const Eigen::Vector3f r = s - centre;
+    Eigen::Vector3f lo = Eigen::Vector3f::Zero(), hi = Eigen::Vector3f::Zero();
+    for (const Eigen::Vector3f& v : box.vertices) lo = lo.cwiseMin(v - centre), hi = hi.cwiseMax(v - centre);
+    Eigen::Index axis = 0;
+    (r.cwiseQuotient(hi - lo).cwiseAbs()).maxCoeff(&axis);
+    Eigen::Vector3f n = Eigen::Vector3f::Zero();
+    n[axis] = r[axis] > 0 ? 1.f : -1.f;
+    const Eigen::Vector3f p = s + static_cast<float>(offset(s)) * n;
+    ViewPoint q;
+    q.x = p.x(), q.y = p.y(), q.z = p.z();
+    model.push_back(q);
+  }
+  return model;
+}
+
+}  // namespace
+
+TEST(PlaneFlatness, FindsTheBoxFacesAndMeasuresTheirNoise) {
+  const TriangleMesh box = makeBiscuitBox();
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.0005);
+  const PlaneFlatness exact = planeFlatness(boxSurfaceWith(box, [](const Eigen::Vector3f&) { return 0.0; }), box);
+  const PlaneFlatness noisy =
+      planeFlatness(boxSurfaceWith(box, [&](const Eigen::Vector3f&) { return noise(rng); }), box);
+  EXPECT_EQ(exact.faces.size(), 6u);  // a box has six faces
+  EXPECT_LT(exact.rms_mm, 0.05);
+  EXPECT_NEAR(noisy.rms_mm, 0.5, 0.05);  // sigma 0.5 mm along the normals
+  EXPECT_NEAR(noisy.rms_to_reference_mm, 0.5, 0.05);
+  for (const FaceFlatness& f : noisy.faces) EXPECT_GT(f.model_points, 50u);
+}
+
+TEST(PlaneFlatness, AnOffsetIsNotFlatnessButABowIs) {
+  const TriangleMesh box = makeBiscuitBox();
+  // Every face 1 mm out: still flat, 1 mm from the reference planes.
+  const PlaneFlatness offset = planeFlatness(boxSurfaceWith(box, [](const Eigen::Vector3f&) { return 0.001; }), box);
+  EXPECT_LT(offset.rms_mm, 0.05);
+  EXPECT_NEAR(offset.rms_to_reference_mm, 1.0, 0.05);
+  // A 2 mm ripple across every face: RMS ~ 2 / sqrt(2) mm about the fitted plane.
+  const PlaneFlatness bowed = planeFlatness(
+      boxSurfaceWith(
+          box, [](const Eigen::Vector3f& p) { return 0.002 * std::sin(2 * M_PI * (p.x() + p.y() + p.z()) / 0.03); }),
+      box);
+  EXPECT_GT(bowed.rms_mm, 1.2);
+  EXPECT_LT(bowed.rms_mm, 1.5);
+}
+
+TEST(PlaneFlatness, EmptyInputsAreRejected) {
+  ViewCloud one;
+  one.push_back(ViewPoint());
+  EXPECT_THROW(planeFlatness(ViewCloud(), makeBiscuitBox()), InputError);
+  EXPECT_THROW(planeFlatness(one, TriangleMesh()), InputError);
 }
 
 }  // namespace kinect3d

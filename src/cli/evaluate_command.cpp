@@ -7,6 +7,7 @@
 #include <random>
 
 #include <pcl/PolygonMesh.h>
+#include <pcl/common/transforms.h>
 #include <pcl/conversions.h>
 #include <pcl/io/obj_io.h>
 #include <pcl/io/pcd_io.h>
@@ -105,7 +106,7 @@ nlohmann::json toJson(const ModelEvaluation& e) {
 int runEvaluate(int argc, char** argv) {
   std::string model_path, reference_path, json_path, meshes_dir, objects = "all";
   double scale = 1.0, reference_scale = 1.0;
-  bool self_test = false, align = true;
+  bool self_test = false, align = true, planes = false;
   ModelEvaluationParameters params;
   po::options_description options("evaluate options");
   options.add_options()("model", po::value(&model_path),
@@ -119,6 +120,9 @@ int runEvaluate(int argc, char** argv) {
       "reference-scale", po::value(&reference_scale)->default_value(1.0),
       "reference units to metres (0.001 for LINEMOD meshes in mm)")("json", po::value(&json_path),
                                                                     "also write the figures as JSON")(
+      "planes", po::bool_switch(&planes),
+      "also the flatness of the model's planar faces: RANSAC planes of the reference, RMS of the (aligned) model "
+      "points within 3 mm of each face and 5 mm from its edges, about a plane fitted to them")(
       "self-test", po::bool_switch(&self_test), "reproduce Table 3-1 (a cloud against a displaced subset of itself)")(
       "meshes", po::value(&meshes_dir)->default_value(defaultSelfTestMeshes()),
       "--self-test: folder of the shared meshes (LINEMOD's obj_*.ply in mm are scaled); skipped when missing")(
@@ -157,8 +161,32 @@ int runEvaluate(int argc, char** argv) {
     std::printf("F-score @ %.1f mm: %.4f (precision %.4f, recall %.4f)\n", f.threshold_mm, f.fscore, f.precision,
                 f.recall);
   }
+  nlohmann::json planes_json;
+  if (planes) {
+    ViewCloud aligned;
+    pcl::transformPointCloud(model, aligned, Eigen::Matrix4f(e.alignment.cast<float>()));
+    const PlaneFlatness flat = planeFlatness(aligned, reference);
+    planes_json["faces"] = nlohmann::json::array();
+    for (const FaceFlatness& f : flat.faces) {
+      std::printf("face n = (%+.3f %+.3f %+.3f), %.1f cm2: %zu points, RMS %.3f mm (to the reference plane %.3f mm)\n",
+                  f.plane[0], f.plane[1], f.plane[2], 1e4 * f.area_m2, f.model_points, f.rms_mm, f.rms_to_reference_mm);
+      planes_json["faces"].push_back(
+          {{"plane", {f.plane[0], f.plane[1], f.plane[2], f.plane[3]}},
+           {"area_m2", f.area_m2},
+           {"model_points", f.model_points},
+           {"rms_mm", std::isfinite(f.rms_mm) ? nlohmann::json(f.rms_mm) : nlohmann::json()},
+           {"rms_to_reference_mm",
+            std::isfinite(f.rms_to_reference_mm) ? nlohmann::json(f.rms_to_reference_mm) : nlohmann::json()}});
+    }
+    std::printf("plane RMS over %zu faces: %.3f mm (to the reference planes %.3f mm), %zu points\n", flat.faces.size(),
+                flat.rms_mm, flat.rms_to_reference_mm, flat.model_points);
+    planes_json["rms_mm"] = std::isfinite(flat.rms_mm) ? nlohmann::json(flat.rms_mm) : nlohmann::json();
+    planes_json["rms_to_reference_mm"] =
+        std::isfinite(flat.rms_to_reference_mm) ? nlohmann::json(flat.rms_to_reference_mm) : nlohmann::json();
+  }
   if (!json_path.empty()) {
     nlohmann::json j = toJson(e);
+    if (planes) j["planes"] = planes_json;
     j["model"] = model_path;
     j["reference"] = reference_path;
     writeJsonFile(json_path, j, "evaluation");

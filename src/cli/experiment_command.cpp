@@ -128,6 +128,8 @@ Cell runOurs(const std::vector<const RGBDFrame*>& frames, const Config& config, 
   builder.sampling.noise = params.registration.sift.noise;
   params.denoiser.method = config.denoise;
   params.superres.factor = config.superres;
+  // Fused as `reconstruct` fuses by default (--fusion-frames denoised): the views before super-resolution.
+  params.kept_frame = KeptFrame::kDenoised;
   ReconstructionPipeline pipeline(params);
   size_t next = 0;  // the next view is prepared on the second core while this one registers
   pipeline.addViews(

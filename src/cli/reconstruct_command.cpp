@@ -45,6 +45,8 @@ int runReconstruct(int argc, char** argv) {
   const auto run_start = std::chrono::steady_clock::now();
   std::string input, out, segmentation, denoise_method, superres_method, target, coarse, fine, formats, reference;
   std::string sensor = "kinect1", fusion = "points", mesher = "auto", fusion_frames = "denoised";
+  std::string model_poses = "estimated";
+  bool planes = false;
   ModelBuilderParameters builder;
   AlignmentOptions alignment_options;
   std::string color = "blend";
@@ -95,7 +97,15 @@ int runReconstruct(int argc, char** argv) {
       "drop readings at incidence |cos| below this")(
       "fusion-frames", po::value(&fusion_frames)->default_value(fusion_frames),
       "the views fused: registered (what registration saw, super-resolved with --superres-factor), denoised "
-      "(before super-resolution)")(
+      "(before super-resolution)")("max-hole-edges",
+                                   po::value(&builder.max_hole_edges)->default_value(builder.max_hole_edges),
+                                   "gp3: holes bounded by at most this many edges are closed (0 keeps them)")(
+      "model-poses", po::value(&model_poses)->default_value(model_poses),
+      "poses the model is fused with: estimated (registration + global alignment), truth (the input's ground "
+      "truth, for diagnosis: separates the fusion error from the pose error; the pose errors are still reported)")(
+      "planes", po::bool_switch(&planes),
+      "with a reference: also the flatness of the model's planar faces (RANSAC planes of the reference, RMS of the "
+      "model points within 3 mm of each face, 5 mm from its edges)")(
       "reference", po::value(&reference)->default_value(""),
       "reference surface (PLY/OBJ, object frame, metres) to evaluate against; default: the views folder's "
       "reference.ply");
@@ -108,6 +118,8 @@ int runReconstruct(int argc, char** argv) {
     throw InputError("--superres-factor must be 1, 2 or 4 (got " + std::to_string(superres_factor) + ")");
   }
   if (every < 1) throw InputError("--every must be >= 1");
+  if (model_poses != "estimated" && model_poses != "truth")
+    throw InputError("--model-poses must be estimated or truth (got '" + model_poses + "')");
 
   ReconstructionPipelineParameters params;
   params.segmentation = parseSegmentationMode(segmentation);
@@ -272,6 +284,11 @@ int runReconstruct(int argc, char** argv) {
       p.pose = Eigen::Isometry3d(outcome.pose);
       poses.push_back(p);
       model_views.push_back({outcome.registration.cloud, outcome.pose, outcome.frame});
+      if (model_poses == "truth") {
+        if (!u.truth)
+          throw InputError("--model-poses truth: frame " + std::to_string(u.frame) + " has no ground truth");
+        model_views.back().pose = u.truth->matrix();
+      }
       if (u.truth) {
         const double rot = rotationErrorDeg(u.truth->rotation(), p.pose.rotation());
         const double trans = 1000.0 * (u.truth->translation() - p.pose.translation()).norm();
@@ -307,6 +324,7 @@ int runReconstruct(int argc, char** argv) {
                              {"fusion", fusion},
                              {"mesher", toString(builder.mesher)},
                              {"fusion_frames", fusion_frames},
+                             {"model_poses", model_poses},
                              {"global", alignment_options.method},
                              {"motion", alignment_options.motion},
                              {"turntable_step_deg", params.alignment.turntable_step_deg},
@@ -379,11 +397,37 @@ int runReconstruct(int argc, char** argv) {
     if (!reference.empty()) {
       const auto evaluation_start = std::chrono::steady_clock::now();
       ModelEvaluation e;
-      ModelEvaluator().compute(*model.smoothed, loadMesh(reference), e);
+      const TriangleMesh reference_mesh = loadMesh(reference);
+      ModelEvaluator().compute(*model.smoothed, reference_mesh, e);
       std::printf("against %s: RMSE %.3f mm (eq. 3.7), median %.3f mm, 95%% %.3f mm, completeness %.1f %%\n",
                   reference.c_str(), e.rmse_mm, e.median_mm, e.p95_mm, 100.0 * e.completeness);
       report["evaluation"] = {{"reference", reference},   {"rmse_mm", e.rmse_mm}, {"mean_mm", e.mean_mm},
                               {"median_mm", e.median_mm}, {"p95_mm", e.p95_mm},   {"completeness", e.completeness}};
+      if (planes) {
+        const PlaneFlatness flat = planeFlatness(*model.smoothed, reference_mesh);
+        nlohmann::json faces = nlohmann::json::array();
+        std::string per_face;
+        for (const FaceFlatness& f : flat.faces) {
+          faces.push_back(
+              {{"plane", {f.plane[0], f.plane[1], f.plane[2], f.plane[3]}},
+               {"area_m2", f.area_m2},
+               {"model_points", f.model_points},
+               {"rms_mm", std::isfinite(f.rms_mm) ? nlohmann::json(f.rms_mm) : nlohmann::json()},
+               {"rms_to_reference_mm",
+                std::isfinite(f.rms_to_reference_mm) ? nlohmann::json(f.rms_to_reference_mm) : nlohmann::json()}});
+          if (std::isfinite(f.rms_mm)) per_face += " " + std::to_string(f.rms_mm).substr(0, 5);
+        }
+        std::printf(
+            "planar faces: %zu found, plane RMS %.3f mm (to the reference planes %.3f mm) over %zu points; "
+            "per face:%s\n",
+            flat.faces.size(), flat.rms_mm, flat.rms_to_reference_mm, flat.model_points, per_face.c_str());
+        report["evaluation"]["planes"] = {
+            {"faces", faces},
+            {"rms_mm", std::isfinite(flat.rms_mm) ? nlohmann::json(flat.rms_mm) : nlohmann::json()},
+            {"rms_to_reference_mm",
+             std::isfinite(flat.rms_to_reference_mm) ? nlohmann::json(flat.rms_to_reference_mm) : nlohmann::json()},
+            {"model_points", flat.model_points}};
+      }
       stage_ms["evaluation"] = millisecondsSince(evaluation_start);
     }
     for (const auto& p : written) std::printf("wrote %s\n", p.c_str());

@@ -87,6 +87,44 @@ class ModelEvaluator {
 /// count rounded at random), followed by the mesh's own vertices.
 std::vector<Eigen::Vector3f> sampleMeshSurface(const TriangleMesh& mesh, double density, unsigned seed);
 
+/// Flatness of a model's planar faces (issue 12's "plane RMS" of a box scan). The faces are found on the
+/// reference: planes found one after another by RANSAC (PCL SampleConsensusModelPlane) on area-uniform samples of
+/// its surface, a plane kept while it holds at least min_face_fraction of the samples. A model point belongs to a
+/// face when its nearest reference sample is an inlier of that face lying at least edge_margin from every sample
+/// of any other face (the edges and corners, which MLS and the sensor round, are not flatness) and the point is
+/// within band of the face's plane. Per face: the RMS distance of those points to the plane fitted to them
+/// (least squares, PCA: the flatness a user measures on a real scan) and to the reference plane (flatness plus
+/// offset).
+struct PlaneFlatnessParameters {
+  double reference_density = 5e5;   ///< Reference samples per square metre (spacing ~1.4 mm).
+  double ransac_distance = 0.0005;  ///< Inlier distance of a reference sample to its face's plane (m).
+  double min_face_fraction = 0.03;  ///< Smallest face kept, as a fraction of the reference's samples.
+  int max_faces = 12;
+  double edge_margin = 0.005;  ///< Model points this close (m) to another face's samples are left out.
+  double band = 0.003;         ///< Model points farther than this from the face's plane are left out (m).
+  size_t min_points = 50;      ///< A face with fewer model points is reported without RMS (NaN).
+  unsigned seed = 1;
+};
+
+struct FaceFlatness {
+  Eigen::Vector4d plane = Eigen::Vector4d::Zero();  ///< Reference plane n.x + d = 0, |n| = 1.
+  double area_m2 = 0;                               ///< Reference area of the face (its samples / density).
+  size_t model_points = 0;
+  double rms_mm = NAN;               ///< To the plane fitted to the face's model points.
+  double rms_to_reference_mm = NAN;  ///< To the reference plane.
+};
+
+struct PlaneFlatness {
+  std::vector<FaceFlatness> faces;
+  double rms_mm = NAN;               ///< Over every face's points together (each point once).
+  double rms_to_reference_mm = NAN;  ///< Likewise, to the reference planes.
+  size_t model_points = 0;
+};
+
+/// Throws InputError when the model or the reference is empty; a reference with no face gives no faces.
+PlaneFlatness planeFlatness(const ViewCloud& model, const TriangleMesh& reference,
+                            const PlaneFlatnessParameters& parameters = PlaneFlatnessParameters());
+
 /// Mean distance of each vertex of `mesh` to its nearest other vertex (m): the "point spacing" the
 /// self-test's target is relative to.
 double meanPointSpacing(const TriangleMesh& mesh);
