@@ -21,6 +21,8 @@ import os
 import sys
 
 import rosbag
+import rospy
+from std_msgs.msg import Empty
 
 RGB_IN = "/camera/rgb/image_raw"
 DEPTH_IN = "/camera/depth_registered/image_raw"
@@ -63,8 +65,10 @@ def halve(msg):
 
 def rewrite(path_in, path_out, variant):
     frame_of = {}  # stamp -> frame index, in the order of the colour images
+    last_t = None
     with rosbag.Bag(path_in) as bag_in, rosbag.Bag(path_out, "w") as bag_out:
         for topic, msg, t, header in bag_in.read_messages(return_connection_header=True):
+            last_t = t if last_t is None or t > last_t else last_t
             if topic == "/tf_static":
                 bag_out.write(topic, msg, t, connection_header=header)
                 continue
@@ -101,6 +105,12 @@ def rewrite(path_in, path_out, variant):
             else:
                 raise SystemExit("bag_variant.py: unknown variant '%s'" % variant)
             bag_out.write(out_topic, msg, t)
+        # rosbag play exits right after publishing its last message, and that message can be lost with its
+        # connection (bag_variant_faults: the last frame's camera_info, 19 of 20 views in 1 run of 2). A message
+        # on a topic nobody reads, 1 s after the last frame, keeps the player (and /clock) up until the last
+        # frame is delivered; the expected views are unchanged.
+        if last_t is not None:
+            bag_out.write("/kinect3d_test/bag_end", Empty(), last_t + rospy.Duration(1.0))
     if variant == "faults" and len(frame_of) < 18:
         raise SystemExit("bag_variant.py: the faults variant needs a scan of at least 18 views (%s has %d)" %
                          (path_in, len(frame_of)))
