@@ -3,22 +3,22 @@
 #include <algorithm>
 #include <cmath>
 
-#include <pcl/kdtree/kdtree_flann.h>
+#include "kinect3d_registration/nearest_neighbour_search.h"
 
 namespace kinect3d {
 
 namespace {
 
-double overlapWithTree(const ViewCloud& source, const ViewCloud& target, const pcl::KdTreeFLANN<ViewPoint>& tree,
+double overlapWithTree(const ViewCloud& source, const ViewCloud& target, const NearestNeighbourSearch& tree,
                        double distance, double min_cos) {
   if (source.empty() || target.empty()) return 0.0;
-  std::vector<int> index(1);
-  std::vector<float> squared(1);
+  int index;
+  float squared;
   const float max_squared = static_cast<float>(distance * distance);
   size_t overlapping = 0;
   for (const ViewPoint& p : source.points) {
-    if (tree.nearestKSearch(p, 1, index, squared) != 1 || squared[0] > max_squared) continue;
-    const ViewPoint& q = target.points[index[0]];
+    if (!tree.nearest(p.getVector3fMap(), max_squared, index, squared)) continue;
+    const ViewPoint& q = target.points[index];
     const double cos = p.normal_x * q.normal_x + p.normal_y * q.normal_y + p.normal_z * q.normal_z;
     if (std::isfinite(cos) && cos < min_cos) continue;  // points without normals count on distance alone
     ++overlapping;
@@ -30,9 +30,12 @@ double overlapWithTree(const ViewCloud& source, const ViewCloud& target, const p
 
 double LoopClosureDetector::overlapFraction(const ViewCloud& source, const ViewCloud& target) const {
   if (source.empty() || target.empty()) return 0.0;
-  pcl::KdTreeFLANN<ViewPoint> tree;
-  tree.setInputCloud(target.makeShared());
-  return overlapWithTree(source, target, tree, parameters_.overlap_distance,
+  return overlapFraction(source, target, NearestNeighbourSearch(target));
+}
+
+double LoopClosureDetector::overlapFraction(const ViewCloud& source, const ViewCloud& target,
+                                            const NearestNeighbourSearch& target_search) const {
+  return overlapWithTree(source, target, target_search, parameters_.overlap_distance,
                          std::cos(parameters_.max_normal_angle_deg * M_PI / 180.0));
 }
 
@@ -41,7 +44,7 @@ void LoopClosureDetector::detect(const std::vector<ViewCloud::ConstPtr>& clouds,
   loop = LoopClosureCandidate();
   const int n = static_cast<int>(clouds.size());
   std::vector<ViewCloud::Ptr> sampled(n);
-  std::vector<pcl::KdTreeFLANN<ViewPoint>> trees(n);
+  std::vector<NearestNeighbourSearch> trees(n);
   for (int i = 0; i < n; ++i) {
     sampled[i].reset(new ViewCloud);
     if (!clouds[i] || clouds[i]->empty()) continue;
@@ -49,7 +52,7 @@ void LoopClosureDetector::detect(const std::vector<ViewCloud::ConstPtr>& clouds,
       voxelDownsample(*clouds[i], parameters_.voxel_size, *sampled[i]);
     else
       *sampled[i] = *clouds[i];
-    if (!sampled[i]->empty()) trees[i].setInputCloud(sampled[i]);
+    trees[i].setInputCloud(*sampled[i]);
   }
   const double min_cos = std::cos(parameters_.max_normal_angle_deg * M_PI / 180.0);
   Eigen::MatrixXd f = Eigen::MatrixXd::Zero(n, n);

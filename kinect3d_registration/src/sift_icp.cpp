@@ -110,7 +110,14 @@ void SiftIcp::setInputSource(const ViewCloud::ConstPtr& source) { source_ = sour
 
 void SiftIcp::setInputTarget(const ViewCloud::ConstPtr& target) {
   target_ = target;
-  if (target_ && !target_->empty()) tree_.setInputCloud(target_);
+  tree_ = target_ ? std::make_shared<const NearestNeighbourSearch>(*target_) : nullptr;
+}
+
+void SiftIcp::setInputTarget(const ViewCloud::ConstPtr& target, const NearestNeighbourSearch::ConstPtr& search) {
+  if (target && (!search || search->size() > target->size()))
+    throw std::invalid_argument("SiftIcp::setInputTarget: the search was not built over the target cloud");
+  target_ = target;
+  tree_ = search;
 }
 
 void SiftIcp::setFeaturePairs(const std::vector<Eigen::Vector3f>& source_points,
@@ -145,8 +152,8 @@ void SiftIcp::compute(const Eigen::Matrix4d& initial, SiftIcpResult& result) con
   const double cos_max = std::cos(p.max_normal_angle_deg * M_PI / 180.0);
   const bool use_features = p.use_feature_term && !feature_source_.empty();
 
-  std::vector<int> nn_index(1);
-  std::vector<float> nn_d2(1);
+  int nn_index;
+  float nn_d2;
   // Eq. 3.1 and Eqs. R1-R2 at transform T.
   auto correspond = [&](const Eigen::Matrix4d& T, Correspondences& c) {
     c = Correspondences{};
@@ -158,16 +165,14 @@ void SiftIcp::compute(const Eigen::Matrix4d& initial, SiftIcpResult& result) con
     for (int i : samples) {
       const ViewPoint& sp = (*source_)[i];
       const Eigen::Vector3d xi = R * sp.getVector3fMap().cast<double>() + t;
-      ViewPoint query;
-      query.getVector3fMap() = xi.cast<float>();
-      if (tree_.nearestKSearch(query, 1, nn_index, nn_d2) < 1) continue;
-      const ViewPoint& tp = (*target_)[nn_index[0]];
+      if (!tree_->nearest(xi.cast<float>(), nn_index, nn_d2)) continue;
+      const ViewPoint& tp = (*target_)[nn_index];
       const Eigen::Vector3d ni = tp.getNormalVector3fMap().cast<double>();
       if ((R * sp.getNormalVector3fMap().cast<double>()).dot(ni) < cos_max) continue;
       x.push_back(xi);
       q.push_back(tp.getVector3fMap().cast<double>());
       n.push_back(ni);
-      d.push_back(std::sqrt(static_cast<double>(nn_d2[0])));
+      d.push_back(std::sqrt(static_cast<double>(nn_d2)));
     }
     std::vector<Eigen::Vector3d> fx;
     std::vector<double> e;
@@ -258,6 +263,7 @@ void SiftIcp::compute(const Eigen::Matrix4d& initial, SiftIcpResult& result) con
     const Eigen::Matrix<double, 6, 1> v = eig.eigenvectors().col(0);
     result.weakest_motion << v.head<3>() / rho, v.tail<3>();
     // E(T) of Eq. D1 with fresh nearest neighbours; SIFT pairs: those kept at the result.
+    const float max_d2 = static_cast<float>(p.rejection.max_distance * p.rejection.max_distance);
     auto cost = [&](const Eigen::Matrix4d& X) {
       const Eigen::Matrix3d R = X.topLeftCorner<3, 3>();
       const Eigen::Vector3d t = X.topRightCorner<3, 1>();
@@ -267,11 +273,8 @@ void SiftIcp::compute(const Eigen::Matrix4d& initial, SiftIcpResult& result) con
       for (int i : samples) {
         const ViewPoint& sp = (*source_)[i];
         const Eigen::Vector3d xi = R * sp.getVector3fMap().cast<double>() + t;
-        ViewPoint query;
-        query.getVector3fMap() = xi.cast<float>();
-        if (tree_.nearestKSearch(query, 1, nn_index, nn_d2) < 1) continue;
-        if (nn_d2[0] > p.rejection.max_distance * p.rejection.max_distance) continue;
-        const ViewPoint& tp = (*target_)[nn_index[0]];
+        if (!tree_->nearest(xi.cast<float>(), max_d2, nn_index, nn_d2)) continue;
+        const ViewPoint& tp = (*target_)[nn_index];
         const Eigen::Vector3d ni = tp.getNormalVector3fMap().cast<double>();
         if ((R * sp.getNormalVector3fMap().cast<double>()).dot(ni) < cos_max) continue;
         const double r = ni.dot(xi - tp.getVector3fMap().cast<double>());
@@ -309,11 +312,10 @@ void SiftIcp::compute(const Eigen::Matrix4d& initial, SiftIcpResult& result) con
   size_t close = 0;
   double sse = 0.0;
   for (int i : samples) {
-    ViewPoint query;
-    query.getVector3fMap() = (R * (*source_)[i].getVector3fMap().cast<double>() + t).cast<float>();
-    if (tree_.nearestKSearch(query, 1, nn_index, nn_d2) < 1 || nn_d2[0] > limit2) continue;
+    const Eigen::Vector3f query = (R * (*source_)[i].getVector3fMap().cast<double>() + t).cast<float>();
+    if (!tree_->nearest(query, static_cast<float>(limit2), nn_index, nn_d2)) continue;
     ++close;
-    sse += nn_d2[0];
+    sse += nn_d2;
   }
   result.fitness = static_cast<double>(close) / samples.size();
   result.rmse = close ? std::sqrt(sse / close) : 0.0;

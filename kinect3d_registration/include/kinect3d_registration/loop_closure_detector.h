@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 
+#include "kinect3d_registration/nearest_neighbour_search.h"
 #include "kinect3d_registration/partial_cloud.h"
 
 namespace kinect3d {
@@ -54,6 +55,9 @@ class LoopClosureDetector {
 
   /// f_ij: the fraction of `source`'s points with a neighbour in `target` (both in one frame).
   double overlapFraction(const ViewCloud& source, const ViewCloud& target) const;
+  /// ... with the target's search built already (over exactly `target`).
+  double overlapFraction(const ViewCloud& source, const ViewCloud& target,
+                         const NearestNeighbourSearch& target_search) const;
 
  private:
   LoopClosureDetectorParameters parameters_;

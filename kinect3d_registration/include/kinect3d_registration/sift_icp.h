@@ -6,7 +6,7 @@
 // cost, weight and stopping rules below are ours.
 //
 // Iteration k = 1, 2, ... with T^(k-1) the current source -> target transform:
-// Eq. 3.1:  q_i* = argmin_{q in Q} ||T^(k-1) p_i - q||            (PCL KdTreeFLANN)
+// Eq. 3.1:  q_i* = argmin_{q in Q} ||T^(k-1) p_i - q||            (FLANN, nearest_neighbour_search.h)
 //   pairs whose normals differ by more than max_normal_angle are dropped, then Eqs. R1-R2 give the
 //   kept sets S_k (structural) and F_k (SIFT).
 // Eq. F1 (extends Eq. 3.2; alpha_i = (1 - w_k) / |S_k| on S_k, 0 elsewhere):
@@ -47,10 +47,10 @@
 #include <string>
 #include <vector>
 
-#include <pcl/kdtree/kdtree_flann.h>
 #include <Eigen/Core>
 
 #include "kinect3d_registration/adaptive_outlier_rejection.h"
+#include "kinect3d_registration/nearest_neighbour_search.h"
 #include "kinect3d_registration/partial_cloud.h"
 
 namespace kinect3d {
@@ -113,6 +113,9 @@ class SiftIcp {
   void setInputSource(const ViewCloud::ConstPtr& source);
   /// Target cloud with normals; builds the KD-tree.
   void setInputTarget(const ViewCloud::ConstPtr& target);
+  /// ... with its KD-tree already built (over exactly this cloud), e.g. shared by every pair that has
+  /// this view as its target.
+  void setInputTarget(const ViewCloud::ConstPtr& target, const NearestNeighbourSearch::ConstPtr& search);
   /// SIFT pairs cf: source_points[l] (source frame) <-> target_points[l] (target frame), with the
   /// standard deviation of each pair's difference (omega_l of Eq. F1; empty = equal weights).
   /// Throws std::invalid_argument when the sizes differ or a sigma is not positive.
@@ -128,7 +131,7 @@ class SiftIcp {
  private:
   SiftIcpParameters parameters_;
   ViewCloud::ConstPtr source_, target_;
-  pcl::KdTreeFLANN<ViewPoint> tree_;
+  NearestNeighbourSearch::ConstPtr tree_;
   std::vector<Eigen::Vector3f> feature_source_, feature_target_;
   std::vector<double> feature_weight_;  ///< omega_l, 1 / sigma_l^2
 };
