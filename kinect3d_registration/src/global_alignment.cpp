@@ -13,6 +13,7 @@
 
 #include "kinect3d_capture/error.h"
 #include "kinect3d_registration/fpfh_registration.h"
+#include "kinect3d_registration/nearest_neighbour_search.h"
 
 namespace kinect3d {
 
@@ -313,11 +314,21 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
 
   std::vector<char> active(n, 0);
   std::vector<ViewCloud::Ptr> sampled(n);  // for overlaps: each view's cloud, downsampled, own frame
-  int fixed = -1;
+  // KD-trees built once per view and shared by every edge and overlap that touches it (each view is in
+  // up to 2 (k + 1) edges and as many overlap tests): over the view's cloud (the ICP's target) and over
+  // its downsampled cloud (overlaps).
+  std::vector<NearestNeighbourSearch::ConstPtr> cloud_search(n), sampled_search(n);
+#pragma omp parallel for schedule(dynamic)
   for (int i = 0; i < n; ++i) {
     if (!views[i].cloud || views[i].cloud->empty()) continue;
     sampled[i].reset(new ViewCloud);
     voxelDownsample(*views[i].cloud, P.loop.voxel_size, *sampled[i]);
+    sampled_search[i] = std::make_shared<const NearestNeighbourSearch>(*sampled[i]);
+    cloud_search[i] = std::make_shared<const NearestNeighbourSearch>(*views[i].cloud);
+  }
+  int fixed = -1;
+  for (int i = 0; i < n; ++i) {
+    if (!views[i].cloud || views[i].cloud->empty()) continue;
     if (!views[i].registered) continue;
     active[i] = 1;
     result.view_status[i] = ViewPoseStatus::kRegistered;
@@ -437,7 +448,7 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
     ip.use_feature_term = !fs.empty();
     SiftIcp icp(ip);
     icp.setInputSource(views[i].cloud);
-    icp.setInputTarget(views[j].cloud);
+    icp.setInputTarget(views[j].cloud, cloud_search[j]);
     if (!fs.empty()) icp.setFeaturePairs(fs, ft, fsigma);
     bool have = false;
     for (const Eigen::Matrix4d& start : starts) {
@@ -483,10 +494,14 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
     return out;
   };
   // Mutual overlap of two views at the relative pose `source_to_target` (f of Algorithm 3.1 both ways).
+  // Each way against the view's own tree: j's points are moved into i's frame instead of building a tree
+  // over i's moved points (the fraction compares distances and normals, which the motion keeps).
   auto mutualOverlap = [&](int i, int j, const Eigen::Matrix4d& source_to_target) {
-    ViewCloud moved;
-    pcl::transformPointCloudWithNormals(*sampled[i], moved, Eigen::Matrix4f(source_to_target.cast<float>()));
-    return std::min(overlap.overlapFraction(moved, *sampled[j]), overlap.overlapFraction(*sampled[j], moved));
+    ViewCloud i_in_j, j_in_i;
+    pcl::transformPointCloudWithNormals(*sampled[i], i_in_j, Eigen::Matrix4f(source_to_target.cast<float>()));
+    pcl::transformPointCloudWithNormals(*sampled[j], j_in_i, Eigen::Matrix4f(source_to_target.inverse().cast<float>()));
+    return std::min(overlap.overlapFraction(i_in_j, *sampled[j], *sampled_search[j]),
+                    overlap.overlapFraction(j_in_i, *sampled[i], *sampled_search[i]));
   };
 
   std::vector<PoseGraphEdge> edges;

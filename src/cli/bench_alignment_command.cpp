@@ -115,6 +115,7 @@ struct MethodOutput {
   std::vector<EdgeReport> edges;  ///< posegraph: its edges, scored in score().
   GlobalAlignmentResult graph;    ///< posegraph: the result, for the edges.
   double cpu_ms = 0.0, wall_ms = 0.0;
+  std::map<std::string, double> phase_ms;  ///< posegraph: wall ms of each phase (GlobalAlignmentResult).
   std::string note, motion_used, motion_reason;
 };
 
@@ -164,6 +165,7 @@ MethodOutput runMethod(const std::string& method, const RegisteredScan& reg, siz
       out.graph = r;
       out.motion_used = toString(r.motion_used);
       out.motion_reason = r.motion_reason;
+      out.phase_ms = r.phase_milliseconds;
     }
   }
   out.cpu_ms = cpuMilliseconds() - cpu0;
@@ -191,6 +193,7 @@ struct Row {
   double rmse_mm = NAN, completeness = NAN;
   int model_views = 0;
   double cpu_ms = 0, wall_ms = 0, registration_cpu_ms = 0;
+  std::map<std::string, double> phase_ms;
   std::string note, motion_used, motion_reason;
 };
 
@@ -382,6 +385,7 @@ int runBenchAlignment(int argc, char** argv) {
             row.method = method;
             row.cpu_ms = out.cpu_ms;
             row.wall_ms = out.wall_ms;
+            row.phase_ms = out.phase_ms;
             row.registration_cpu_ms = reg.cpu_ms;
             row.note = out.note;
             row.motion_used = out.motion_used;
@@ -396,6 +400,11 @@ int runBenchAlignment(int argc, char** argv) {
                 row.motion_used.empty() ? "" : ("; motion " + row.motion_used).c_str(),
                 row.motion_reason.empty() ? "" : (" (" + row.motion_reason + ")").c_str());
             if (verbose) {
+              if (!row.phase_ms.empty()) {
+                std::printf("    phases (wall ms):");
+                for (const auto& [name, ms] : row.phase_ms) std::printf(" %s %.0f,", name.c_str(), ms);
+                std::printf("\n");
+              }
               for (int k = 0; k < row.views; ++k)
                 std::printf("    view %2d %-12s %7.3f deg (%+.3f about the axis) %6.2f mm\n", k, row.status[k].c_str(),
                             row.rot_deg[k], row.turn_deg[k], row.trans_mm[k]);
@@ -532,6 +541,7 @@ int runBenchAlignment(int argc, char** argv) {
                        {"completeness", num(r.completeness)},
                        {"cpu_ms", r.cpu_ms},
                        {"wall_ms", r.wall_ms},
+                       {"phase_wall_ms", r.phase_ms},
                        {"registration_cpu_ms", r.registration_cpu_ms},
                        {"status", r.note},
                        {"motion_used", r.motion_used},
