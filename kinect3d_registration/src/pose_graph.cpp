@@ -221,7 +221,12 @@ void PoseGraphOptimizer::optimize(std::vector<Eigen::Matrix4d>& poses, const std
   }
 
   ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  // A pose graph's normal equations are sparse (each edge couples two nodes, the turntable prior a node
+  // with the axis): SuiteSparse's Cholesky where Ceres has it (Debian's does), dense otherwise. 75 views
+  // are ~600 unknowns, where the dense factorisation was most of the solve.
+  options.linear_solver_type = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)
+                                   ? ceres::SPARSE_NORMAL_CHOLESKY
+                                   : ceres::DENSE_NORMAL_CHOLESKY;
   options.max_num_iterations = p.max_iterations;
   options.num_threads = 1;
   options.logging_type = ceres::SILENT;
