@@ -26,6 +26,10 @@ struct AlignmentOptions {
          "known turntable step per view (deg, a motorised turntable; 0 = unknown)")  //
         ("neighbours", po::value(&p.posegraph.neighbours)->default_value(p.posegraph.neighbours),
          "posegraph: edges to this many nearest views in turn angle")  //
+        ("edge-iterations", po::value(&p.posegraph.max_edge_iterations)->default_value(p.posegraph.max_edge_iterations),
+         "posegraph: ICP iterations per edge at most (edges start from the registered poses)")  //
+        ("edge-points", po::value(&p.posegraph.max_source_points)->default_value(p.posegraph.max_source_points),
+         "posegraph: source points per edge ICP iteration (evenly subsampled)")  //
         ("robust-loss", po::value(&robust_loss)->default_value(robust_loss),
          "posegraph edge loss: cauchy | huber | none")  //
         ("overlap-distance", po::value(&p.loop.overlap_distance)->default_value(p.loop.overlap_distance),
@@ -51,6 +55,10 @@ struct AlignmentOptions {
     if (p.turntable_step_deg > 0.0 && p.motion == MotionModel::kFree)
       throw InputError("--turntable-step-deg needs --motion turntable or auto, not free");
     if (p.turntable_step_deg > 0.0 && p.motion == MotionModel::kAuto) p.motion = MotionModel::kTurntable;
+    if (p.posegraph.max_edge_iterations < 1)
+      throw InputError("--edge-iterations " + std::to_string(p.posegraph.max_edge_iterations) + " must be at least 1");
+    if (p.posegraph.max_source_points < 6)
+      throw InputError("--edge-points " + std::to_string(p.posegraph.max_source_points) + " must be at least 6");
     return p;
   }
 };
