@@ -125,6 +125,8 @@ target_link_libraries(bag_variant_test kinect3d_ros kinect3d_capture ${catkin_LI
 foreach(variant tum tum_rgb8 openni2_rect mono16 faults)
   add_rostest(bag_variant_${variant}.test DEPENDENCIES bag_variant_test)
 endforeach()
+# the faults in the middle of a bag, with the stages as nodelets
+add_rostest(bag_variant_faults.test ARGS manager:=kinect3d_manager DEPENDENCIES bag_variant_test kinect3d_nodelets)
 
 # launch/sim.launch (mesh:= on the virtual turntable, the driver's sim backend live) produces a model; the
 # replay test's checker.

@@ -14,6 +14,7 @@
   <arg name="good_frames" doc="YAML list of the frame indices expected as views"/>
   <arg name="warnings" default="[]" doc="YAML list of strings view_selector must warn with"/>
   <arg name="expect_model" default="true"/>
+  <arg name="manager" default="" doc="with expect_model: the stages as nodelets in this manager (pipeline.launch.xml); empty: processes"/>
   <arg name="rate" default="$(eval 1.0 if arg('expect_model') else 2.0)" doc="rosbag play -r (frames 1 s apart)"/>
 
   <param name="use_sim_time" value="true"/>
@@ -31,6 +32,7 @@
     <arg name="every_n" value="1"/>
     <arg name="views" value="75"/>
     <arg name="output_dir" value="$(arg scan)_model"/>
+    <arg name="manager" value="$(arg manager)"/>
   </include>
   <!-- Encodings only: view_selector alone, with pipeline.launch.xml's remaps (keeps CI short). -->
   <node unless="$(arg expect_model)" pkg="kinect3d" type="view_selector" name="view_selector" output="screen">

@@ -37,7 +37,10 @@ void onView(const kinect3d::RGBDView::ConstPtr& v) {
 }
 void onLog(const rosgraph_msgs::Log::ConstPtr& log) {
   std::lock_guard<std::mutex> lock(mutex);
-  if (log->name == "/view_selector" && log->level >= rosgraph_msgs::Log::WARN) warnings.push_back(log->msg);
+  // As a node the warning comes from /view_selector; as a nodelet from the manager's process, and only the
+  // stage's own prefix says which nodelet wrote it.
+  const bool from_view_selector = log->name == "/view_selector" || log->msg.rfind("view_selector: ", 0) == 0;
+  if (from_view_selector && log->level >= rosgraph_msgs::Log::WARN) warnings.push_back(log->msg);
 }
 void onComplete(const std_msgs::Empty::ConstPtr&) {
   std::lock_guard<std::mutex> lock(mutex);
