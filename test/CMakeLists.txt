@@ -135,3 +135,11 @@ add_rostest(sim_launch.test DEPENDENCIES replay_pipeline_test driver)
 # a camera host apart from the processing host: two network namespaces joined by a veth pair (root only).
 add_rostest(two_hosts.test DEPENDENCIES kinect3d_cli view_selector segmentation denoise superres
   pairwise_registration global_alignment modeling)
+
+# `catkin_make tests` builds the rostests' checkers too: scripts/test.sh builds `tests` on every core first, and
+# run_tests would otherwise build each checker alone, one at a time, just before its test.
+if(TARGET tests)
+  add_dependencies(tests simulated_bag_checker capture_pipeline_test view_selector_manual_test view_selector_end_test
+    replay_pipeline_test bad_input_test modeling_shutdown_test views_kept_test faults_test rviz_replay_test
+    bag_variant_test)
+endif()
