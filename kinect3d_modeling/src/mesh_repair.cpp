@@ -121,6 +121,17 @@ MeshQuality checkMesh(const pcl::PolygonMesh& mesh) {
     kept.push_back(mesh.polygons[f]);
   }
   const EdgeFaces faces(kept);
+  // Components: triangles joined by a shared edge (union-find over the edges' triangles).
+  std::vector<uint32_t> parent(kept.size());
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto find = [&parent](uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  faces.forEach([&](uint64_t, const EdgeFaces::Entry* f, size_t n) {
+    for (size_t i = 1; i < n; ++i) parent[find(f[i].second)] = find(f[0].second);
+  });
+  for (uint32_t f = 0; f < kept.size(); ++f) q.components += find(f) == f;
   faces.forEach([&](uint64_t key, const EdgeFaces::Entry* f, size_t n) {
     ++q.edges;
     if (n == 1) ++q.boundary_edges;
@@ -255,7 +266,8 @@ size_t removeSmallComponents(ViewCloud& vertices, std::vector<pcl::Vertices>& tr
   return dropped;
 }
 
-size_t closeHoles(ViewCloud& vertices, std::vector<pcl::Vertices>& triangles, size_t max_edges) {
+size_t closeHoles(ViewCloud& vertices, std::vector<pcl::Vertices>& triangles, size_t max_edges,
+                  std::vector<ClosedHole>* closed_holes) {
   // Boundary half-edges a -> b as their triangle traverses them; a hole loop follows them head to tail.
   // (An ordered map: the loops are found in the same order on every run and build.)
   std::map<uint32_t, std::vector<uint32_t>> next;
@@ -287,7 +299,17 @@ size_t closeHoles(ViewCloud& vertices, std::vector<pcl::Vertices>& triangles, si
     }
     for (uint32_t v : loop) used.insert(v);
     if (!simple || loop.size() < 3 || loop.size() > max_edges) continue;
+    ClosedHole hole;
+    hole.edges = loop.size();
+    for (size_t i = 0; i < loop.size(); ++i)
+      for (size_t j = i + 1; j < loop.size(); ++j)
+        hole.diameter =
+            std::max(hole.diameter, (vertices[loop[i]].getVector3fMap() - vertices[loop[j]].getVector3fMap()).norm());
     if (loop.size() == 3) {
+      hole.centre = (vertices[loop[0]].getVector3fMap() + vertices[loop[1]].getVector3fMap() +
+                     vertices[loop[2]].getVector3fMap()) /
+                    3;
+      if (closed_holes) closed_holes->push_back(hole);
       pcl::Vertices t;
       t.vertices = {loop[1], loop[0], loop[2]};
       triangles.push_back(t);
@@ -311,6 +333,8 @@ size_t closeHoles(ViewCloud& vertices, std::vector<pcl::Vertices>& triangles, si
     c.curvature = 0;
     const uint32_t m = static_cast<uint32_t>(vertices.size());
     vertices.push_back(c);
+    hole.centre = c.getVector3fMap();
+    if (closed_holes) closed_holes->push_back(hole);
     for (size_t k = 0; k < loop.size(); ++k) {
       pcl::Vertices t;
       t.vertices = {loop[(k + 1) % loop.size()], loop[k], m};  // b, a, centre: traverses a -> b the other way

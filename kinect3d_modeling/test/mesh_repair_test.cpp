@@ -98,12 +98,44 @@ TEST(MeshRepair, ClosesASmallHoleAndKeepsALargeOne) {
   t = kept;
   const size_t before = checkMesh(toMesh(v, t)).boundary_edges;
   EXPECT_EQ(before, 32u + 8u + 12u);
-  EXPECT_EQ(closeHoles(v, t, 10), 1u);
+  std::vector<ClosedHole> closed;
+  EXPECT_EQ(closeHoles(v, t, 10, &closed), 1u);
+  ASSERT_EQ(closed.size(), 1u);
+  EXPECT_EQ(closed[0].edges, 8u);
+  EXPECT_NEAR(closed[0].diameter, std::sqrt(8.f), 1e-5f);  // corner (1, 1) to corner (3, 3)
+  EXPECT_NEAR((closed[0].centre - Eigen::Vector3f(2, 2, 0)).norm(), 0.f, 1e-5f);
   const MeshQuality q = checkMesh(toMesh(v, t));
   EXPECT_EQ(q.boundary_edges, 32u + 12u);
   EXPECT_TRUE(q.valid()) << q.inconsistent_edges << " inconsistent, " << q.degenerate << " degenerate";
   EXPECT_EQ(q.non_manifold_edges, 0u);
   EXPECT_EQ(q.uncoloured, 0u);
+  EXPECT_EQ(q.components, 1u);
+}
+
+TEST(MeshRepair, ComponentsAreJoinedByEdgesNotByASharedVertex) {
+  ViewCloud v;
+  std::vector<pcl::Vertices> t;
+  grid(2, v, t);
+  EXPECT_EQ(checkMesh(toMesh(v, t)).components, 1u);
+  // A second grid beside the first: two components.
+  ViewCloud w;
+  std::vector<pcl::Vertices> u;
+  grid(2, w, u);
+  const uint32_t offset = static_cast<uint32_t>(v.size());
+  for (auto p : w) p.x += 5, v.push_back(p);
+  for (auto f : u) {
+    for (auto& i : f.vertices) i += offset;
+    t.push_back(f);
+  }
+  EXPECT_EQ(checkMesh(toMesh(v, t)).components, 2u);
+  // A triangle touching the first grid's corner (2, 2) only at that vertex is a third.
+  ViewPoint a = v[0], b = v[0];
+  a.x = 3, a.y = 2, b.x = 3, b.y = 3;
+  v.push_back(a), v.push_back(b);
+  pcl::Vertices f;
+  f.vertices = {8, static_cast<uint32_t>(v.size() - 2), static_cast<uint32_t>(v.size() - 1)};
+  t.push_back(f);
+  EXPECT_EQ(checkMesh(toMesh(v, t)).components, 3u);
 }
 
 }  // namespace

@@ -25,6 +25,7 @@
 #include "kinect3d_modeling/model_evaluation.h"
 #include "kinect3d_modeling/model_writer.h"
 #include "kinect3d_modeling/reconstruction_pipeline.h"
+#include "kinect3d_registration/nearest_neighbour_search.h"
 #include "ros/bag_frame_source.h"
 
 namespace fs = std::filesystem;
@@ -376,6 +377,7 @@ int runReconstruct(int argc, char** argv) {
                          {"duplicate", q.duplicate},
                          {"nan_vertices", q.nan_vertices},
                          {"uncoloured", q.uncoloured},
+                         {"components", q.components},
                          {"watertight", q.watertight()}}},
                        {"milliseconds", model.milliseconds},
                        {"color",
@@ -391,6 +393,22 @@ int runReconstruct(int argc, char** argv) {
         "rejected as outliers\n",
         color.c_str(), model.color.coloured, model.color.vertices, model.color.mean_views, model.color.unseen,
         model.color.rejected_samples);
+    size_t largest_hole = 0;
+    float widest_hole = 0.f;
+    for (const ClosedHole& h : model.closed_holes) {
+      largest_hole = std::max(largest_hole, h.edges);
+      widest_hole = std::max(widest_hole, h.diameter);
+    }
+    nlohmann::json holes = nlohmann::json::array();  // [edges, across (mm), centre x y z (m)] per hole
+    for (const ClosedHole& h : model.closed_holes)
+      holes.push_back({h.edges, 1000.0 * h.diameter, h.centre.x(), h.centre.y(), h.centre.z()});
+    report["model"]["holes_closed"] = {{"count", model.closed_holes.size()},
+                                       {"largest_edges", largest_hole},
+                                       {"widest_mm", 1000.0 * widest_hole},
+                                       {"holes", holes}};
+    if (!model.closed_holes.empty())
+      std::printf("holes closed: %zu, the largest of %zu edges, the widest %.1f mm across\n", model.closed_holes.size(),
+                  largest_hole, 1000.0 * widest_hole);
     if (reference.empty()) {
       if (const auto* views = dynamic_cast<const ViewsFolder*>(source.get())) reference = views->referencePath();
     }
@@ -403,6 +421,32 @@ int runReconstruct(int argc, char** argv) {
                   reference.c_str(), e.rmse_mm, e.median_mm, e.p95_mm, 100.0 * e.completeness);
       report["evaluation"] = {{"reference", reference},   {"rmse_mm", e.rmse_mm}, {"mean_mm", e.mean_mm},
                               {"median_mm", e.median_mm}, {"p95_mm", e.p95_mm},   {"completeness", e.completeness}};
+      // The closed holes' fan centres against the reference: a fan that bridges a real gap or concavity has
+      // its centre off the surface (a hole in a smooth surface has it within its sag, r^2 / 2R).
+      if (!model.closed_holes.empty()) {
+        ViewCloud samples;
+        for (const Eigen::Vector3f& x : sampleMeshSurface(reference_mesh, 1e7, 1)) {
+          ViewPoint p;
+          p.getVector3fMap() = x;
+          samples.push_back(p);
+        }
+        const NearestNeighbourSearch search(samples);
+        std::vector<double> off;
+        for (size_t i = 0; i < model.closed_holes.size(); ++i) {
+          int index = -1;
+          float sq = 0.f;
+          search.nearest(model.closed_holes[i].centre, index, sq);
+          off.push_back(1000.0 * std::sqrt(sq));
+          report["model"]["holes_closed"]["holes"][i].push_back(off.back());
+        }
+        std::vector<double> sorted = off;
+        std::sort(sorted.begin(), sorted.end());
+        const double p95 = sorted[std::min(sorted.size() - 1, sorted.size() * 95 / 100)];
+        std::printf("closed holes' centres to the reference: median %.3f mm, 95%% %.3f mm, max %.3f mm\n",
+                    sorted[sorted.size() / 2], p95, sorted.back());
+        report["evaluation"]["hole_centres"] = {
+            {"median_mm", sorted[sorted.size() / 2]}, {"p95_mm", p95}, {"max_mm", sorted.back()}};
+      }
       if (planes) {
         const PlaneFlatness flat = planeFlatness(*model.smoothed, reference_mesh);
         nlohmann::json faces = nlohmann::json::array();

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <pcl/PolygonMesh.h>
+#include <Eigen/Core>
 
 #include "kinect3d_registration/partial_cloud.h"
 
@@ -24,6 +25,7 @@ struct MeshQuality {
   size_t inconsistent_edges = 0;  ///< edges whose two triangles traverse them the same way (flipped normals)
   size_t uncoloured = 0;          ///< vertices without an rgb field or with colour 0 0 0
   size_t edges = 0;
+  size_t components = 0;  ///< connected components of the valid triangles (over shared edges)
   bool watertight() const { return triangles > 0 && boundary_edges == 0 && non_manifold_edges == 0; }
   bool valid() const { return nan_vertices == 0 && degenerate == 0 && duplicate == 0 && inconsistent_edges == 0; }
   double boundaryFraction() const { return edges ? static_cast<double>(boundary_edges) / edges : 0.0; }
@@ -45,9 +47,18 @@ size_t orientMesh(const ViewCloud& vertices, std::vector<pcl::Vertices>& triangl
 /// triangles dropped.
 size_t removeSmallComponents(ViewCloud& vertices, std::vector<pcl::Vertices>& triangles, double min_fraction);
 
+/// A hole closeHoles closed: its boundary loop's edge count, the loop's largest vertex-to-vertex distance
+/// (m) and the fan's centre (the one vertex it added; none for a 3-edge loop, closed by one triangle).
+struct ClosedHole {
+  size_t edges = 0;
+  float diameter = 0.f;
+  Eigen::Vector3f centre = Eigen::Vector3f::Zero();
+};
+
 /// Closes each hole bounded by a simple loop of at most `max_edges` boundary edges with a fan around a new
 /// centroid vertex (colour and normal averaged from the loop), in the orientation of its neighbours.
-/// Returns the holes closed.
-size_t closeHoles(ViewCloud& vertices, std::vector<pcl::Vertices>& triangles, size_t max_edges);
+/// Returns the holes closed; `closed` (if given) gets one entry per hole closed.
+size_t closeHoles(ViewCloud& vertices, std::vector<pcl::Vertices>& triangles, size_t max_edges,
+                  std::vector<ClosedHole>* closed = nullptr);
 
 }  // namespace kinect3d

@@ -100,6 +100,7 @@ struct BuiltModel {
   ViewCloud::Ptr smoothed;  ///< The model's points: after outlier removal and MLS (points), or = fused (tsdf).
   pcl::PolygonMesh mesh;    ///< Triangles with vertex colours and normals.
   MeshQuality quality;      ///< checkMesh(mesh)
+  std::vector<ClosedHole> closed_holes;            ///< The holes of the mesh closeHoles closed (object frame).
   float voxel = 0, mls_radius = 0, footprint = 0;  ///< The radii used (metres).
   size_t removed_edge_pixels = 0;                  ///< Depth-edge / flying / silhouette pixels removed.
   std::map<std::string, double> milliseconds;      ///< sampling, fusion, mls, meshing, color
