@@ -36,14 +36,17 @@ cv::Mat depthToMetres(const cv::Mat& depth, const std::string& what) {
   if (depth.empty()) throw InputError(what + ": depth image is empty");
   if (depth.channels() != 1) throw InputError(what + ": depth must have one channel");
   switch (depth.depth()) {
-    case CV_16U: return depthFromUint16(depth, 1000.0);
-    case CV_32F: return depthFromFloatMetres(depth);
+    case CV_16U:
+      return depthFromUint16(depth, 1000.0);
+    case CV_32F:
+      return depthFromFloatMetres(depth);
     case CV_8U: {
       cv::Mat f;
       depth.convertTo(f, CV_32F);
       return depthFromFloatMetres(f);
     }
-    default: throw InputError(what + ": unsupported depth type (expected 16UC1 mm, 32FC1 m or 8UC1)");
+    default:
+      throw InputError(what + ": unsupported depth type (expected 16UC1 mm, 32FC1 m or 8UC1)");
   }
 }
 
@@ -59,6 +62,27 @@ cv::Mat depthToUint16(const cv::Mat& depth_m, double units_per_metre) {
     }
   }
   return out;
+}
+
+cv::Mat depthFromStored(const cv::Mat& stored, double units_per_metre, const std::string& what) {
+  if (!stored.empty() && stored.type() == CV_16UC1) return depthFromUint16(stored, units_per_metre);
+  return depthToMetres(stored, what);
+}
+
+cv::Mat depthToStored(const cv::Mat& depth_m, int stored_depth, double units_per_metre) {
+  switch (stored_depth) {
+    case CV_8U: {
+      cv::Mat grey;
+      depthToUint16(depth_m, 1.0).convertTo(grey, CV_8U);  // saturates
+      return grey;
+    }
+    case CV_16U:
+      return depthToUint16(depth_m, units_per_metre);
+    case CV_32F:
+      return depth_m.clone();
+    default:
+      throw InputError("depth: cannot store depth as OpenCV depth type " + std::to_string(stored_depth));
+  }
 }
 
 }  // namespace kinect3d

@@ -39,19 +39,9 @@ int runDenoise(int argc, char** argv) {
 
   const cv::Mat rgb = readColorImage(rgb_path);
   const cv::Mat raw = readSingleChannelImage(depth_path);
-  cv::Mat depth;
-  switch (raw.depth()) {
-    case CV_8U:
-      depth = depthToMetres(raw, depth_path);  // grey levels as they are: already quantisation steps
-      params.edges.depth_units = DepthUnits::kQuantisationSteps;
-      break;
-    case CV_16U:
-      depth = depthFromUint16(raw, units_per_metre);
-      break;
-    default:
-      depth = depthToMetres(raw, depth_path);
-      break;
-  }
+  const cv::Mat depth = depthFromStored(raw, units_per_metre, depth_path);
+  // 8-bit files hold grey levels (Middlebury), already quantisation steps.
+  if (raw.depth() == CV_8U) params.edges.depth_units = DepthUnits::kQuantisationSteps;
   if (rgb.size() != depth.size()) throw InputError(rgb_path + ": size differs from " + depth_path);
   cv::Mat mask;
   if (!mask_path.empty()) {
@@ -62,19 +52,7 @@ int runDenoise(int argc, char** argv) {
   cv::Mat out, edges;
   DepthDenoiser(params).compute(rgb, depth, mask, out, edges_path.empty() ? nullptr : &edges);
 
-  cv::Mat written;
-  switch (raw.depth()) {
-    case CV_8U:
-      depthToUint16(out, 1.0).convertTo(written, CV_8U);
-      break;  // grey levels, saturated to 255
-    case CV_16U:
-      written = depthToUint16(out, units_per_metre);
-      break;
-    default:
-      written = out;
-      break;
-  }
-  writeImage(out_path, written);
+  writeImage(out_path, depthToStored(out, raw.depth(), units_per_metre));
   std::printf("%s: %s, %.1f %% holes in, %.1f %% out\n", out_path.c_str(), toString(params.method).c_str(),
               100.0 * holeFraction(depth), 100.0 * holeFraction(out));
   if (!edges_path.empty()) writeImage(edges_path, edges);

@@ -43,19 +43,9 @@ int runSuperres(int argc, char** argv) {
   cv::Mat rgb = readColorImage(rgb_path);
   const cv::Mat raw = readSingleChannelImage(depth_path);
   DepthEdgeParams edge_params;
-  cv::Mat depth;
-  switch (raw.depth()) {
-    case CV_8U:
-      depth = depthToMetres(raw, depth_path);  // grey levels as they are: already quantisation steps
-      edge_params.depth_units = DepthUnits::kQuantisationSteps;
-      break;
-    case CV_16U:
-      depth = depthFromUint16(raw, units_per_metre);
-      break;
-    default:
-      depth = depthToMetres(raw, depth_path);
-      break;
-  }
+  const cv::Mat depth = depthFromStored(raw, units_per_metre, depth_path);
+  // 8-bit files hold grey levels (Middlebury), already quantisation steps.
+  if (raw.depth() == CV_8U) edge_params.depth_units = DepthUnits::kQuantisationSteps;
   const cv::Size out_size(depth.cols * params.factor, depth.rows * params.factor);
   if (rgb.size() == depth.size() && params.factor != 1) {
     cv::Mat upsampled;
@@ -71,19 +61,7 @@ int runSuperres(int argc, char** argv) {
   cv::Mat out;
   DepthSuperResolution(params).compute(rgb, depth, edges, out);
 
-  cv::Mat written;
-  switch (raw.depth()) {
-    case CV_8U:
-      depthToUint16(out, 1.0).convertTo(written, CV_8U);  // grey levels, saturated to 255
-      break;
-    case CV_16U:
-      written = depthToUint16(out, units_per_metre);
-      break;
-    default:
-      written = out;
-      break;
-  }
-  writeImage(out_path, written);
+  writeImage(out_path, depthToStored(out, raw.depth(), units_per_metre));
   std::printf("%s: %dx%d -> %dx%d, %s x%d, %.1f %% holes\n", out_path.c_str(), depth.cols, depth.rows, out.cols,
               out.rows, toString(params.method).c_str(), params.factor, 100.0 * holeFraction(out));
   if (!edges_path.empty()) writeImage(edges_path, edges);
