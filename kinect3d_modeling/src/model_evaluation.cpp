@@ -14,6 +14,7 @@
 
 #include "kinect3d_capture/error.h"
 #include "kinect3d_registration/fpfh_registration.h"
+#include "kinect3d_registration/nearest_neighbour_search.h"
 #include "kinect3d_registration/sift_icp.h"
 
 namespace kinect3d {
@@ -41,6 +42,14 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr sampleSurface(const TriangleMesh& mesh, doub
 }
 
 using XyzCloud = pcl::PointCloud<pcl::PointXYZ>;
+
+// The points as a ViewCloud (x, y, z only), the cloud type NearestNeighbourSearch takes.
+ViewCloud asViewCloud(const XyzCloud& points) {
+  ViewCloud out;
+  out.resize(points.size());
+  for (size_t i = 0; i < points.size(); ++i) out[i].getVector3fMap() = points[i].getVector3fMap();
+  return out;
+}
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -155,8 +164,7 @@ void ModelEvaluator::compute(const ViewCloud& model_in, const TriangleMesh& refe
     return c;
   }()
                                                    : sampleSurface(reference, parameters_.reference_density, rng);
-  pcl::KdTreeFLANN<pcl::PointXYZ> reference_tree;
-  reference_tree.setInputCloud(surface);
+  const NearestNeighbourSearch reference_tree(asViewCloud(*surface));
 
   result = ModelEvaluation();
   XyzCloud model_xyz_raw;
@@ -196,17 +204,16 @@ void ModelEvaluator::compute(const ViewCloud& model_in, const TriangleMesh& refe
   const int threads = std::max(1, parameters_.threads);
   // Squared distance of each of `points` (indexed by `order`, first n) to its nearest point of `tree`, on
   // `threads` threads, each result in its own slot.
-  auto nearest = [threads](const pcl::KdTreeFLANN<pcl::PointXYZ>& tree, const XyzCloud& points, const size_t* order,
-                           size_t n, std::vector<float>& out) {
+  // The project's NearestNeighbourSearch (the tree pcl::KdTreeFLANN builds, searched without its per-query
+  // allocations and the OpenMP region FLANN's knnSearch opens inside this loop); queries are const.
+  auto nearest = [threads](const NearestNeighbourSearch& tree, const XyzCloud& points, const size_t* order, size_t n,
+                           std::vector<float>& out) {
     out.assign(n, 0.f);
-#pragma omp parallel num_threads(threads)
-    {
-      std::vector<int> index(1);
-      std::vector<float> sq(1);
-#pragma omp for schedule(static)
-      for (int64_t i = 0; i < static_cast<int64_t>(n); ++i) {
-        if (tree.nearestKSearch(points[order ? order[i] : static_cast<size_t>(i)], 1, index, sq) > 0) out[i] = sq[0];
-      }
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (int64_t i = 0; i < static_cast<int64_t>(n); ++i) {
+      int index = -1;
+      float sq = 0.f;
+      if (tree.nearest(points[order ? order[i] : static_cast<size_t>(i)].getVector3fMap(), index, sq)) out[i] = sq;
     }
   };
   std::vector<float> sq;
@@ -238,9 +245,7 @@ void ModelEvaluator::compute(const ViewCloud& model_in, const TriangleMesh& refe
   result.p95_mm = 1000.0 * all_distances[std::min(all_distances.size() - 1, all_distances.size() * 95 / 100)];
 
   // Completeness: how much of the reference the model covers (reference samples -> model).
-  auto model_xyz = pcl::make_shared<XyzCloud>(moved);
-  pcl::KdTreeFLANN<pcl::PointXYZ> model_tree;
-  model_tree.setInputCloud(model_xyz);
+  const NearestNeighbourSearch model_tree(asViewCloud(moved));
   const float limit = static_cast<float>(parameters_.completeness_distance * parameters_.completeness_distance);
   size_t covered = 0;
   std::vector<double> back;
