@@ -7,6 +7,7 @@ add_library(kinect3d_registration
   src/global_alignment.cpp
   src/incremental_registration.cpp
   src/loop_closure_detector.cpp
+  src/multiview_refinement.cpp
   src/nearest_neighbour_search.cpp
   src/partial_cloud.cpp
   src/pose_graph.cpp
@@ -32,6 +33,7 @@ if(CATKIN_ENABLE_TESTING)
     test/global_alignment_test.cpp
     test/incremental_registration_test.cpp
     test/loop_closure_detector_test.cpp
+    test/multiview_refinement_test.cpp
     test/nearest_neighbour_search_test.cpp
     test/partial_cloud_test.cpp
     test/pose_graph_test.cpp

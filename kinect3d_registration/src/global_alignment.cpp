@@ -257,6 +257,7 @@ struct PairOutcome {
   bool ok = false;
   bool degenerate = false;  ///< Registered, but one motion is left free (Eq. D1 below the minimum).
   PoseGraphEdge edge;
+  MultiViewPair pair;  ///< The pair with its SIFT pairs, for the multi-view refinement.
   SiftIcpResult icp;
   int sift_inliers = 0;
   std::string why;
@@ -483,7 +484,14 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
     out.edge.centre = r.hessian_centre;
     const double sigma = std::max(G.min_sigma, r.rmse);
     out.edge.information = r.hessian * (G.effective_samples / (sigma * sigma));
+    out.pair.source = i;
+    out.pair.target = j;
+    out.pair.feature_source = fs;
+    out.pair.feature_target = ft;
+    out.pair.feature_sigma = fsigma;
     if (out.degenerate) {
+      out.pair.free_motion = r.weakest_motion;
+      out.pair.free_centre = r.hessian_centre;
       // Lambda' = Lambda - (Lambda m)(Lambda m)^T / (m^T Lambda m): m (Eq. D1's motion) becomes free, the
       // rest keeps its information.
       const Eigen::Matrix<double, 6, 1> m = r.weakest_motion;
@@ -505,6 +513,7 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
   };
 
   std::vector<PoseGraphEdge> edges;
+  std::map<std::pair<int, int>, MultiViewPair> edge_pairs;  // (source, target) -> the pair, for the refinement
   std::set<std::pair<int, int>> joined;
   int rejected_pairs = 0;
   std::string first_rejection;
@@ -540,6 +549,7 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
       }
       outcomes[k].edge.loop = loop;
       edges.push_back(outcomes[k].edge);
+      edge_pairs[{outcomes[k].edge.source, outcomes[k].edge.target}] = outcomes[k].pair;
       ++added;
     }
     return added;
@@ -753,6 +763,7 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
     for (const PairOutcome& o : second[k]) {
       if (o.ok) {
         edges.push_back(o.edge);
+        edge_pairs[{o.edge.source, o.edge.target}] = o.pair;
         joined_graph = true;
       } else {
         why = o.why;
@@ -780,6 +791,30 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
   phase("second chance");
   if (result.recovered_views > 0) solve(true);
   phase("robust solve");
+  // 4. The joint multi-view refinement from the raw overlaps of the pairs the solved graph kept.
+  if (G.refine_views && summary.solved) {
+    std::vector<MultiViewPair> refine_pairs;
+    for (size_t k = 0; k < edges.size(); ++k) {
+      if (k < summary.edge_outlier.size() && summary.edge_outlier[k]) continue;
+      const auto it = edge_pairs.find({edges[k].source, edges[k].target});
+      if (it != edge_pairs.end()) refine_pairs.push_back(it->second);
+    }
+    MultiViewRefinementParameters rp = G.refinement;
+    rp.noise = P.sift.noise;
+    rp.graph = G.graph;
+    for (const AlignmentView& v : views)
+      if (v.features && v.features->focal_px > 0) {
+        rp.focal_px = v.features->focal_px;
+        break;
+      }
+    std::vector<ViewCloud::ConstPtr> clouds(n);
+    for (int i = 0; i < n; ++i) clouds[i] = views[i].cloud;
+    MultiViewRefinement refinement(rp);
+    refinement.setInputViews(clouds, cloud_search);
+    refinement.setPairs(refine_pairs);
+    refinement.compute(poses, active, fixed, turntable.enabled ? &turntable : nullptr, result.refinement);
+  }
+  phase("refinement");
   // Views outside the graph follow it: their predicted poses from the solved graph.
   for (size_t k = 0; k < failed.size(); ++k)
     if (!active[failed[k]]) poses[failed[k]] = predictedPose(failed[k]);
@@ -814,6 +849,7 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
   if (from_step) status << ", " << from_step << " placed by the known step";
   if (rejected_pairs > 0)
     status << "; " << rejected_pairs << " pairs did not register (first: " << first_rejection << ")";
+  if (!result.refinement.status.empty()) status << "; multi-view refinement " << result.refinement.status;
   if (!summary.solved)
     status.str("posegraph: the graph was not solved (" +
                (summary.message.empty() ? std::string("no edge registered") : summary.message) + "); " +

@@ -8,6 +8,9 @@ motion: auto                     # posegraph: auto (turntable when the poses fit
 turntable_step_deg: 0.0          # known step of a motorised turntable, deg per view (0 = unknown)
 neighbours: 4                    # posegraph: edges to this many nearest views in turn angle
 robust_loss: cauchy              # posegraph edge loss: cauchy | huber | none
+refine_views: false              # posegraph: joint multi-view refinement of the solved poses from the raw overlaps
+refine_rounds: 6                 # posegraph: refinement rounds (fresh correspondences, one joint step) at most
+refine_points: 200               # posegraph: refinement points per pair and direction
 frames_topic: superres           # kinect3d/RGBDView whose colour gives the SIFT pairs of the loop edge
 use_sift: true                   # false: geometry only (no SIFT features extracted from frames_topic)
 settle_time: 3.0                 # s of quiet after scan/complete before aligning, when no scan/taken count came

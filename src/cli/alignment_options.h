@@ -14,6 +14,7 @@ struct AlignmentOptions {
   std::string method = toString(GlobalAlignmentParameters{}.method);
   std::string motion = toString(GlobalAlignmentParameters{}.motion);
   std::string robust_loss = "cauchy";
+  std::string refine_views = GlobalAlignmentParameters{}.posegraph.refine_views ? "on" : "off";
   GlobalAlignmentParameters parameters;
 
   void add(po::options_description& options) {
@@ -32,6 +33,15 @@ struct AlignmentOptions {
          "posegraph: source points per edge ICP iteration (evenly subsampled)")  //
         ("robust-loss", po::value(&robust_loss)->default_value(robust_loss),
          "posegraph edge loss: cauchy | huber | none")  //
+        ("refine-views", po::value(&refine_views)->default_value(refine_views),
+         "posegraph: joint multi-view refinement of the solved poses from the raw overlaps: on | off")  //
+        ("refine-rounds",
+         po::value(&p.posegraph.refinement.max_rounds)->default_value(p.posegraph.refinement.max_rounds),
+         "posegraph: refinement rounds (fresh correspondences, one joint step) at most")  //
+        ("refine-points",
+         po::value(&p.posegraph.refinement.points_per_direction)
+             ->default_value(p.posegraph.refinement.points_per_direction),
+         "posegraph: refinement points per pair and direction (evenly subsampled)")  //
         ("overlap-distance", po::value(&p.loop.overlap_distance)->default_value(p.loop.overlap_distance),
          "m: a point overlaps a view with a point this close")  //
         ("min-overlap", po::value(&p.loop.min_overlap)->default_value(p.loop.min_overlap),
@@ -50,6 +60,14 @@ struct AlignmentOptions {
     p.method = parseGlobalMethod(method);
     p.motion = parseMotionModel(motion);
     p.posegraph.graph.loss = parseRobustLoss(robust_loss);
+    if (refine_views != "on" && refine_views != "off")
+      throw InputError("--refine-views '" + refine_views + "' is not one of on, off");
+    p.posegraph.refine_views = refine_views == "on";
+    if (p.posegraph.refinement.max_rounds < 1)
+      throw InputError("--refine-rounds " + std::to_string(p.posegraph.refinement.max_rounds) + " must be at least 1");
+    if (p.posegraph.refinement.points_per_direction < 10)
+      throw InputError("--refine-points " + std::to_string(p.posegraph.refinement.points_per_direction) +
+                       " must be at least 10");
     if (p.turntable_step_deg < 0.0 || p.turntable_step_deg >= 180.0)
       throw InputError("--turntable-step-deg " + std::to_string(p.turntable_step_deg) + " is not in [0, 180)");
     if (p.turntable_step_deg > 0.0 && p.motion == MotionModel::kFree)

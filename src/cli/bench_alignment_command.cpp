@@ -11,6 +11,8 @@
 //   posegraph+auto        the pose graph, the motion model chosen by the fit (kPoseGraph, kAuto)
 //   posegraph+step        the turntable model with the known step 360/N (turntable_step_deg)
 //   pcl-elch, pcl-lum     PCL's ELCH and LUM set up for objects (pcl_alignment_baselines.h)
+//   METHOD/refine, METHOD/norefine   a posegraph method with the multi-view refinement on / off
+//                         (PoseGraphAlignmentParameters::refine_views), whatever --refine-views says
 // Scoring: the estimated trajectory is aligned to the ground truth by one rigid transform, the one that
 // puts view 0 on its true pose (view 0's optical frame is the object frame in which the model and the
 // reference surface live; pairwise registration fixes it, so for most methods the transform is the
@@ -119,8 +121,9 @@ struct MethodOutput {
   std::string note, motion_used, motion_reason;
 };
 
-MethodOutput runMethod(const std::string& method, const RegisteredScan& reg, size_t views,
+MethodOutput runMethod(const std::string& method_name, const RegisteredScan& reg, size_t views,
                        const GlobalAlignmentParameters& base, const PclAlignmentParameters& pcl) {
+  const std::string method = method_name.substr(0, method_name.find('/'));
   MethodOutput out;
   out.poses.assign(views, Eigen::Matrix4d::Identity());
   out.status.assign(views, ViewPoseStatus::kFailed);
@@ -138,6 +141,8 @@ MethodOutput runMethod(const std::string& method, const RegisteredScan& reg, siz
     out.note = r.status;
   } else {
     GlobalAlignmentParameters p = base;
+    const size_t slash = method_name.find('/');
+    if (slash != std::string::npos) p.posegraph.refine_views = method_name.substr(slash + 1) == "refine";
     p.method = method == "none"   ? GlobalMethod::kNone
                : method == "elch" ? GlobalMethod::kElch
                                   : GlobalMethod::kPoseGraph;
@@ -333,9 +338,14 @@ int runBenchAlignment(int argc, char** argv) {
                     options, pos, &vm))
     return 0;
   const std::vector<std::string> methods = splitList(methods_list), textures = splitList(textures_list);
-  for (const std::string& m : methods)
-    if (std::find(kMethods.begin(), kMethods.end(), m) == kMethods.end())
+  for (const std::string& m : methods) {
+    const std::string base_method = m.substr(0, m.find('/'));
+    if (std::find(kMethods.begin(), kMethods.end(), base_method) == kMethods.end())
       throw InputError("bench alignment: unknown method '" + m + "' (known: " + all_methods + ")");
+    if (base_method != m && (base_method.rfind("posegraph", 0) != 0 || (m.substr(base_method.size()) != "/refine" &&
+                                                                        m.substr(base_method.size()) != "/norefine")))
+      throw InputError("bench alignment: '" + m + "': only posegraph methods take /refine or /norefine");
+  }
   for (const std::string& t : textures)
     if (t != "textured" && t != "plain")
       throw InputError("bench alignment: --textures takes textured and/or plain, not '" + t + "'");

@@ -62,6 +62,14 @@ class GlobalAlignmentNode : public kinect3d::ros_stage::Stage {
     pnh_.param("turntable_step_deg", p.turntable_step_deg, p.turntable_step_deg);
     pnh_.param("neighbours", p.posegraph.neighbours, p.posegraph.neighbours);
     pnh_.param("robust_loss", loss, loss);
+    pnh_.param("refine_views", p.posegraph.refine_views, p.posegraph.refine_views);
+    pnh_.param("refine_rounds", p.posegraph.refinement.max_rounds, p.posegraph.refinement.max_rounds);
+    pnh_.param("refine_points", p.posegraph.refinement.points_per_direction,
+               p.posegraph.refinement.points_per_direction);
+    if (p.posegraph.refinement.max_rounds < 1)
+      throw kinect3d::InputError("global_alignment: refine_rounds must be >= 1");
+    if (p.posegraph.refinement.points_per_direction < 10)
+      throw kinect3d::InputError("global_alignment: refine_points must be >= 10");
     p.method = kinect3d::parseGlobalMethod(method);
     p.motion = kinect3d::parseMotionModel(motion);
     p.posegraph.graph.loss = kinect3d::parseRobustLoss(loss);

@@ -29,7 +29,10 @@
 //   3. a second chance: every view that failed pairwise registration is registered against its
 //      registered neighbours at the pose the graph predicts for it, and joins the graph when it now
 //      registers; when its angle stays undetermined it is reported so (ViewPoseStatus::kUndetermined)
-//      or, with a known step, takes its pose from the step (kFromStep).
+//      or, with a known step, takes its pose from the step (kFromStep);
+//   4. (refine_views) a joint multi-view refinement: every pose re-estimated at once from the raw overlaps
+//      (point-to-plane both ways, the SIFT pairs) of the pairs the graph kept, under the same motion model,
+//      rounds of fresh correspondences (multiview_refinement.h).
 //
 // Safeguards (ours, elch): a loop registration with implausible fitness or RMSE, or a correction larger than
 // max_correction_deg (drift of a scan that registered is a few degrees; more means the loop pair was
@@ -46,6 +49,7 @@
 #include "kinect3d_capture/rgbd_frame.h"
 #include "kinect3d_registration/fpfh_registration.h"
 #include "kinect3d_registration/loop_closure_detector.h"
+#include "kinect3d_registration/multiview_refinement.h"
 #include "kinect3d_registration/partial_cloud.h"
 #include "kinect3d_registration/pose_graph.h"
 #include "kinect3d_registration/rigid_ransac.h"
@@ -104,6 +108,13 @@ struct PoseGraphAlignmentParameters {
   /// Second chance: the result must stay within this many turntable steps (or degrees in free mode,
   /// whichever is larger) of the predicted pose.
   double max_recovery_deviation_deg = 10.0;
+  /// 4. Joint multi-view refinement (multiview_refinement.h) of the solved graph's poses from the raw
+  /// overlaps of every pair it joined (the edges the robust loss kept), with their SIFT pairs. Off by
+  /// default: on `bench alignment` (Kinect v1, 11 textured objects) it moved the pooled errors both ways
+  /// (15 views: median 0.247 -> 0.293 deg, max 1.196 -> 1.344; 45 views: max 1.580 -> 1.567, last 0.391 ->
+  /// 0.288, the box's max 0.171 -> 0.217), README "Benchmark: global alignment".
+  bool refine_views = false;
+  MultiViewRefinementParameters refinement;
 };
 
 struct GlobalAlignmentParameters {
@@ -172,6 +183,8 @@ struct GlobalAlignmentResult {
   std::vector<PoseGraphEdge> graph_edges;
   std::vector<double> edge_chi2;
   std::vector<char> edge_outlier;
+  /// posegraph: the joint multi-view refinement (refine_views), when it ran.
+  MultiViewRefinementResult refinement;
   /// posegraph: wall milliseconds of each phase (loop detection, edges, solves, second chance).
   std::map<std::string, double> phase_milliseconds;
 };
