@@ -267,7 +267,7 @@ size_t removeSmallComponents(ViewCloud& vertices, std::vector<pcl::Vertices>& tr
 }
 
 size_t closeHoles(ViewCloud& vertices, std::vector<pcl::Vertices>& triangles, size_t max_edges,
-                  std::vector<ClosedHole>* closed_holes) {
+                  std::vector<ClosedHole>* holes, double min_normal_agreement, size_t check_edges) {
   // Boundary half-edges a -> b as their triangle traverses them; a hole loop follows them head to tail.
   // (An ordered map: the loops are found in the same order on every run and build.)
   std::map<uint32_t, std::vector<uint32_t>> next;
@@ -309,7 +309,8 @@ size_t closeHoles(ViewCloud& vertices, std::vector<pcl::Vertices>& triangles, si
       hole.centre = (vertices[loop[0]].getVector3fMap() + vertices[loop[1]].getVector3fMap() +
                      vertices[loop[2]].getVector3fMap()) /
                     3;
-      if (closed_holes) closed_holes->push_back(hole);
+      hole.closed = true;
+      if (holes) holes->push_back(hole);
       pcl::Vertices t;
       t.vertices = {loop[1], loop[0], loop[2]};
       triangles.push_back(t);
@@ -323,8 +324,29 @@ size_t closeHoles(ViewCloud& vertices, std::vector<pcl::Vertices>& triangles, si
       normal += vertices[v].getNormalVector3fMap();
       colour += Eigen::Vector3f(vertices[v].r, vertices[v].g, vertices[v].b);
     }
+    centre /= static_cast<float>(loop.size());
+    // The surface continues across a hole when the rim's vertex normals agree with the fan's own normal (the
+    // loop's vector area); across an opening (a mug's mouth, an unseen underside, a gap between two parts)
+    // they lie along it, and a fan there would be a lid over the gap.
+    Eigen::Vector3f area = Eigen::Vector3f::Zero();
+    for (size_t k = 0; k < loop.size(); ++k)
+      area += (vertices[loop[k]].getVector3fMap() - centre)
+                  .cross(vertices[loop[(k + 1) % loop.size()]].getVector3fMap() - centre);
+    if (area.dot(normal) < 0) area = -area;
+    if (area.norm() > 0) area.normalize();
+    double agreement = 0;
+    for (uint32_t v : loop) {
+      const Eigen::Vector3f n = vertices[v].getNormalVector3fMap();
+      if (n.allFinite() && n.norm() > 0) agreement += n.normalized().dot(area);
+    }
+    hole.normal_agreement = static_cast<float>(agreement / loop.size());
+    hole.centre = centre;
+    if (loop.size() > check_edges && hole.normal_agreement < min_normal_agreement) {
+      if (holes) holes->push_back(hole);
+      continue;
+    }
     ViewPoint c;
-    c.getVector3fMap() = centre / loop.size();
+    c.getVector3fMap() = centre;
     if (normal.norm() > 0) normal.normalize();
     c.normal_x = normal.x(), c.normal_y = normal.y(), c.normal_z = normal.z();
     colour /= loop.size();
@@ -333,8 +355,8 @@ size_t closeHoles(ViewCloud& vertices, std::vector<pcl::Vertices>& triangles, si
     c.curvature = 0;
     const uint32_t m = static_cast<uint32_t>(vertices.size());
     vertices.push_back(c);
-    hole.centre = c.getVector3fMap();
-    if (closed_holes) closed_holes->push_back(hole);
+    hole.closed = true;
+    if (holes) holes->push_back(hole);
     for (size_t k = 0; k < loop.size(); ++k) {
       pcl::Vertices t;
       t.vertices = {loop[(k + 1) % loop.size()], loop[k], m};  // b, a, centre: traverses a -> b the other way

@@ -114,12 +114,12 @@ float medianFootprint(const std::vector<SampledView>& views, double cloud_focal)
 
 void finishMesh(ViewCloud& vertices, std::vector<pcl::Vertices>& triangles, size_t max_hole_edges,
                 const ViewCloud::ConstPtr& colour_source, bool recolour_all, pcl::PolygonMesh& mesh,
-                std::vector<ClosedHole>* closed_holes) {
+                std::vector<ClosedHole>* holes, double min_normal_agreement, size_t check_edges) {
   cleanMesh(vertices, triangles);
   orientMesh(vertices, triangles);
   if (max_hole_edges > 0) {
     // Closing may repeat a triangle where a hole is a fold; clean and orient the closed mesh again.
-    closeHoles(vertices, triangles, max_hole_edges, closed_holes);
+    closeHoles(vertices, triangles, max_hole_edges, holes, min_normal_agreement, check_edges);
     cleanMesh(vertices, triangles);
     orientMesh(vertices, triangles);
   }
@@ -350,7 +350,7 @@ void ModelBuilder::compute(const std::vector<ModelViewInput>& inputs, BuiltModel
     vertices = tsdf_vertices;
     triangles = std::move(tsdf_triangles);
     removeSmallComponents(vertices, triangles, 0.05);
-    finishMesh(vertices, triangles, 0, model.fused, false, model.mesh, &model.closed_holes);
+    finishMesh(vertices, triangles, 0, model.fused, false, model.mesh, &model.holes, 0.0, 0);
   } else if (model.smoothed->size() >= 3 && P.mesher == MesherMethod::kGp3) {
     pcl::GreedyProjectionTriangulation<ViewPoint> gp3;
     gp3.setSearchRadius(max_edge);
@@ -367,7 +367,8 @@ void ModelBuilder::compute(const std::vector<ModelViewInput>& inputs, BuiltModel
     gp3.reconstruct(polygons);
     model.milliseconds["gp3"] = millisecondsSince(start);
     vertices = *model.smoothed;
-    finishMesh(vertices, polygons, P.max_hole_edges, nullptr, false, model.mesh, &model.closed_holes);
+    finishMesh(vertices, polygons, P.max_hole_edges, nullptr, false, model.mesh, &model.holes, P.hole_normal_agreement,
+               P.hole_check_edges);
   } else if (model.smoothed->size() >= 3) {
     pcl::Poisson<ViewPoint> poisson;
     poisson.setDepth(P.poisson_depth);
@@ -421,7 +422,7 @@ void ModelBuilder::compute(const std::vector<ModelViewInput>& inputs, BuiltModel
     for (ViewPoint& v : vertices) v.curvature = 0;
     removeSmallComponents(vertices, triangles, 0.05);
     // Removing the solver's zero-area triangles leaves slits of a few edges: close those.
-    finishMesh(vertices, triangles, 30, nullptr, false, model.mesh, &model.closed_holes);
+    finishMesh(vertices, triangles, 30, nullptr, false, model.mesh, &model.holes, 0.0, 0);
   }
   model.milliseconds["meshing"] = millisecondsSince(start);
 

@@ -112,6 +112,67 @@ TEST(MeshRepair, ClosesASmallHoleAndKeepsALargeOne) {
   EXPECT_EQ(q.components, 1u);
 }
 
+// An open tube (radius 1, height 2, n sides; normals facing out): its two rims are openings, their normals
+// radial, across the fans a lid would make.
+void tube(int n, ViewCloud& v, std::vector<pcl::Vertices>& t) {
+  v.clear();
+  t.clear();
+  for (int z = 0; z <= 2; ++z) {
+    for (int i = 0; i < n; ++i) {
+      ViewPoint p;
+      const double a = 2 * M_PI * i / n;
+      p.x = std::cos(a), p.y = std::sin(a), p.z = z;
+      p.normal_x = p.x, p.normal_y = p.y, p.normal_z = 0;
+      p.r = p.g = p.b = 100;
+      v.push_back(p);
+    }
+  }
+  for (int z = 0; z < 2; ++z) {
+    for (int i = 0; i < n; ++i) {
+      const uint32_t a = z * n + i, b = z * n + (i + 1) % n, c = a + n, d = b + n;
+      pcl::Vertices f, g;
+      f.vertices = {a, b, d}, g.vertices = {a, d, c};
+      t.push_back(f), t.push_back(g);
+    }
+  }
+}
+
+TEST(MeshRepair, AnOpeningWhoseRimFacesAlongTheFanStaysOpen) {
+  ViewCloud v;
+  std::vector<pcl::Vertices> t;
+  tube(12, v, t);
+  std::vector<ClosedHole> holes;
+  EXPECT_EQ(closeHoles(v, t, 60, &holes, 0.5), 0u);
+  ASSERT_EQ(holes.size(), 2u);
+  for (const ClosedHole& h : holes) {
+    EXPECT_FALSE(h.closed);
+    EXPECT_NEAR(h.normal_agreement, 0.f, 1e-4f);
+    EXPECT_EQ(h.edges, 12u);
+  }
+  EXPECT_EQ(checkMesh(toMesh(v, t)).boundary_edges, 24u);
+  // Holes of at most check_edges edges skip the test; without the test the two rims get lids.
+  const std::vector<pcl::Vertices> open = t;
+  EXPECT_EQ(closeHoles(v, t, 60, nullptr, 0.5, 12), 2u);
+  EXPECT_EQ(checkMesh(toMesh(v, t)).boundary_edges, 0u);
+  t = open;
+  EXPECT_EQ(closeHoles(v, t, 60, &holes, 0.5, 11), 0u);
+  EXPECT_EQ(closeHoles(v, t, 60, &holes, 0.0), 2u);
+  EXPECT_EQ(checkMesh(toMesh(v, t)).boundary_edges, 0u);
+  // A hole in a flat grid has its rim's normals along the fan's normal: closed at any agreement up to 1.
+  grid(6, v, t);
+  std::vector<pcl::Vertices> kept;
+  for (const auto& f : t) {
+    const Eigen::Vector3f c =
+        (v[f.vertices[0]].getVector3fMap() + v[f.vertices[1]].getVector3fMap() + v[f.vertices[2]].getVector3fMap()) / 3;
+    if (!(c.x() > 2 && c.x() < 4 && c.y() > 2 && c.y() < 4)) kept.push_back(f);
+  }
+  holes.clear();
+  EXPECT_EQ(closeHoles(v, kept, 20, &holes, 0.99), 1u);  // (20: not the grid's own 24-edge border)
+  ASSERT_EQ(holes.size(), 1u);
+  EXPECT_NEAR(holes[0].normal_agreement, 1.f, 1e-5f);
+  EXPECT_TRUE(holes[0].closed);
+}
+
 TEST(MeshRepair, ComponentsAreJoinedByEdgesNotByASharedVertex) {
   ViewCloud v;
   std::vector<pcl::Vertices> t;
@@ -133,7 +194,8 @@ TEST(MeshRepair, ComponentsAreJoinedByEdgesNotByASharedVertex) {
   a.x = 3, a.y = 2, b.x = 3, b.y = 3;
   v.push_back(a), v.push_back(b);
   pcl::Vertices f;
-  f.vertices = {8, static_cast<uint32_t>(v.size() - 2), static_cast<uint32_t>(v.size() - 1)};
+  const auto n = static_cast<pcl::index_t>(v.size());
+  f.vertices = {8, n - 2, n - 1};
   t.push_back(f);
   EXPECT_EQ(checkMesh(toMesh(v, t)).components, 3u);
 }

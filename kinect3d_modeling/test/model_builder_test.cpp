@@ -117,6 +117,18 @@ TEST(ModelBuilder, EachMesherWritesAValidColouredMeshOnTheSurface) {
     } else {
       EXPECT_TRUE(q.watertight()) << mesher << ": " << q.boundary_edges << " boundary, " << q.non_manifold_edges
                                   << " non-manifold edges";
+      // One closed surface, its triangles wound outwards: a positive enclosed volume near the sphere's.
+      EXPECT_EQ(q.components, 1u) << mesher;
+      pcl::PointCloud<pcl::PointXYZ> xyz;
+      pcl::fromPCLPointCloud2(mesh.cloud, xyz);
+      double volume = 0;
+      for (const auto& t : mesh.polygons) {
+        const Eigen::Vector3d a = xyz[t.vertices[0]].getVector3fMap().cast<double>(),
+                              b = xyz[t.vertices[1]].getVector3fMap().cast<double>(),
+                              c = xyz[t.vertices[2]].getVector3fMap().cast<double>();
+        volume += a.dot(b.cross(c)) / 6;
+      }
+      EXPECT_NEAR(volume, 4.0 / 3.0 * M_PI * r * r * r, 0.25 * 4.0 / 3.0 * M_PI * r * r * r) << mesher;
     }
     // On the sphere, facing out, and coloured by side.
     pcl::PointCloud<pcl::PointXYZRGBNormal> v;

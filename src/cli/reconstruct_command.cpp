@@ -101,6 +101,12 @@ int runReconstruct(int argc, char** argv) {
       "(before super-resolution)")("max-hole-edges",
                                    po::value(&builder.max_hole_edges)->default_value(builder.max_hole_edges),
                                    "gp3: holes bounded by at most this many edges are closed (0 keeps them)")(
+      "hole-normal-agreement", po::value(&builder.hole_normal_agreement)->default_value(builder.hole_normal_agreement),
+      "gp3: a hole of more than --hole-check-edges edges is closed only when its rim's vertex normals agree with the "
+      "fan's normal (mean cosine at least this; 0 closes every hole): openings (a mug's mouth, an unseen underside, "
+      "gaps between parts) stay open")("hole-check-edges",
+                                       po::value(&builder.hole_check_edges)->default_value(builder.hole_check_edges),
+                                       "gp3: holes of at most this many edges are closed without the normal test")(
       "model-poses", po::value(&model_poses)->default_value(model_poses),
       "poses the model is fused with: estimated (registration + global alignment), truth (the input's ground "
       "truth, for diagnosis: separates the fusion error from the pose error; the pose errors are still reported)")(
@@ -393,22 +399,28 @@ int runReconstruct(int argc, char** argv) {
         "rejected as outliers\n",
         color.c_str(), model.color.coloured, model.color.vertices, model.color.mean_views, model.color.unseen,
         model.color.rejected_samples);
-    size_t largest_hole = 0;
+    size_t closed = 0, largest_hole = 0;
     float widest_hole = 0.f;
-    for (const ClosedHole& h : model.closed_holes) {
+    // [edges, across (mm), normal agreement, closed, centre x y z (m)] per hole found (+ centre to reference mm)
+    nlohmann::json holes = nlohmann::json::array();
+    for (const ClosedHole& h : model.holes) {
+      holes.push_back(
+          {h.edges, 1000.0 * h.diameter, h.normal_agreement, h.closed, h.centre.x(), h.centre.y(), h.centre.z()});
+      if (!h.closed) continue;
+      ++closed;
       largest_hole = std::max(largest_hole, h.edges);
       widest_hole = std::max(widest_hole, h.diameter);
     }
-    nlohmann::json holes = nlohmann::json::array();  // [edges, across (mm), centre x y z (m)] per hole
-    for (const ClosedHole& h : model.closed_holes)
-      holes.push_back({h.edges, 1000.0 * h.diameter, h.centre.x(), h.centre.y(), h.centre.z()});
-    report["model"]["holes_closed"] = {{"count", model.closed_holes.size()},
+    report["model"]["holes_closed"] = {{"count", closed},
+                                       {"left_open", model.holes.size() - closed},
                                        {"largest_edges", largest_hole},
                                        {"widest_mm", 1000.0 * widest_hole},
                                        {"holes", holes}};
-    if (!model.closed_holes.empty())
-      std::printf("holes closed: %zu, the largest of %zu edges, the widest %.1f mm across\n", model.closed_holes.size(),
-                  largest_hole, 1000.0 * widest_hole);
+    if (!model.holes.empty())
+      std::printf(
+          "holes closed: %zu, the largest of %zu edges, the widest %.1f mm across; %zu left open (the rim's normals "
+          "along the fan: an opening, not a hole in the surface)\n",
+          closed, largest_hole, 1000.0 * widest_hole, model.holes.size() - closed);
     if (reference.empty()) {
       if (const auto* views = dynamic_cast<const ViewsFolder*>(source.get())) reference = views->referencePath();
     }
@@ -423,7 +435,7 @@ int runReconstruct(int argc, char** argv) {
                               {"median_mm", e.median_mm}, {"p95_mm", e.p95_mm},   {"completeness", e.completeness}};
       // The closed holes' fan centres against the reference: a fan that bridges a real gap or concavity has
       // its centre off the surface (a hole in a smooth surface has it within its sag, r^2 / 2R).
-      if (!model.closed_holes.empty()) {
+      if (!model.holes.empty()) {
         ViewCloud samples;
         for (const Eigen::Vector3f& x : sampleMeshSurface(reference_mesh, 1e7, 1)) {
           ViewPoint p;
@@ -432,20 +444,21 @@ int runReconstruct(int argc, char** argv) {
         }
         const NearestNeighbourSearch search(samples);
         std::vector<double> off;
-        for (size_t i = 0; i < model.closed_holes.size(); ++i) {
+        for (size_t i = 0; i < model.holes.size(); ++i) {
           int index = -1;
           float sq = 0.f;
-          search.nearest(model.closed_holes[i].centre, index, sq);
-          off.push_back(1000.0 * std::sqrt(sq));
-          report["model"]["holes_closed"]["holes"][i].push_back(off.back());
+          search.nearest(model.holes[i].centre, index, sq);
+          report["model"]["holes_closed"]["holes"][i].push_back(1000.0 * std::sqrt(sq));
+          if (model.holes[i].closed) off.push_back(1000.0 * std::sqrt(sq));
         }
-        std::vector<double> sorted = off;
-        std::sort(sorted.begin(), sorted.end());
-        const double p95 = sorted[std::min(sorted.size() - 1, sorted.size() * 95 / 100)];
-        std::printf("closed holes' centres to the reference: median %.3f mm, 95%% %.3f mm, max %.3f mm\n",
-                    sorted[sorted.size() / 2], p95, sorted.back());
-        report["evaluation"]["hole_centres"] = {
-            {"median_mm", sorted[sorted.size() / 2]}, {"p95_mm", p95}, {"max_mm", sorted.back()}};
+        if (!off.empty()) {
+          std::sort(off.begin(), off.end());
+          const double p95 = off[std::min(off.size() - 1, off.size() * 95 / 100)];
+          std::printf("closed holes' centres to the reference: median %.3f mm, 95%% %.3f mm, max %.3f mm\n",
+                      off[off.size() / 2], p95, off.back());
+          report["evaluation"]["hole_centres"] = {
+              {"median_mm", off[off.size() / 2]}, {"p95_mm", p95}, {"max_mm", off.back()}};
+        }
       }
       if (planes) {
         const PlaneFlatness flat = planeFlatness(*model.smoothed, reference_mesh);

@@ -47,18 +47,25 @@ size_t orientMesh(const ViewCloud& vertices, std::vector<pcl::Vertices>& triangl
 /// triangles dropped.
 size_t removeSmallComponents(ViewCloud& vertices, std::vector<pcl::Vertices>& triangles, double min_fraction);
 
-/// A hole closeHoles closed: its boundary loop's edge count, the loop's largest vertex-to-vertex distance
-/// (m) and the fan's centre (the one vertex it added; none for a 3-edge loop, closed by one triangle).
+/// A hole closeHoles found: its boundary loop's edge count, the loop's largest vertex-to-vertex distance (m),
+/// the centre of its fan (the vertex a closed hole gets; a 3-edge loop gets one triangle instead), the mean
+/// cosine between the rim's vertex normals and the fan's normal, and whether it was closed.
 struct ClosedHole {
   size_t edges = 0;
   float diameter = 0.f;
   Eigen::Vector3f centre = Eigen::Vector3f::Zero();
+  float normal_agreement = 1.f;
+  bool closed = false;
 };
 
 /// Closes each hole bounded by a simple loop of at most `max_edges` boundary edges with a fan around a new
-/// centroid vertex (colour and normal averaged from the loop), in the orientation of its neighbours.
-/// Returns the holes closed; `closed` (if given) gets one entry per hole closed.
+/// centroid vertex (colour and normal averaged from the loop), in the orientation of its neighbours. A loop of
+/// more than `check_edges` edges is closed only when the surface continues across it: the mean cosine between
+/// the loop's vertex normals and the fan's normal is at least `min_normal_agreement` (an opening such as a
+/// mug's mouth, an unseen underside or the gap between two parts has its rim's normals along the fan, ~0).
+/// Returns the holes closed; `holes` (if given) gets every simple loop of at most `max_edges` edges, closed or
+/// not.
 size_t closeHoles(ViewCloud& vertices, std::vector<pcl::Vertices>& triangles, size_t max_edges,
-                  std::vector<ClosedHole>* closed = nullptr);
+                  std::vector<ClosedHole>* holes = nullptr, double min_normal_agreement = 0.0, size_t check_edges = 0);
 
 }  // namespace kinect3d

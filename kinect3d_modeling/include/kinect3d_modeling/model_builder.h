@@ -65,8 +65,14 @@ struct ModelBuilderParameters {
   float mesh_max_edge = 0.f;
   double mesh_mu = 2.8;
   int mesh_max_neighbours = 120;
-  /// Holes of the GP3 mesh bounded by at most this many edges are closed (0 keeps them).
-  size_t max_hole_edges = 60;
+  /// Holes of the GP3 mesh bounded by at most max_hole_edges edges are closed (0 keeps them); those of more
+  /// than hole_check_edges edges only when the surface continues across them: the rim's vertex normals agree
+  /// with the fan's normal, mean cosine at least hole_normal_agreement (closeHoles in mesh_repair.h). Measured
+  /// on 32 simulated scans (README): nearly every hole of more than 60 edges is an opening (an unseen underside,
+  /// a mug's mouth, a gap between parts; agreement < 0.7) whose fan would lie 4-35 mm off the true surface.
+  size_t max_hole_edges = 250;
+  size_t hole_check_edges = 60;
+  double hole_normal_agreement = 0.7;
   /// Confidence: fused voxels whose summed weight (sum of 1 / sigma^2 of their readings) is below this
   /// fraction of the median voxel's are dropped (seen by few views, or only at grazing angles); 0 keeps all.
   float min_confidence = 0.1f;
@@ -96,11 +102,11 @@ struct ModelViewInput {
 };
 
 struct BuiltModel {
-  ViewCloud::Ptr fused;     ///< Fused points in `object` (voxel averages, or the TSDF surface's vertices).
-  ViewCloud::Ptr smoothed;  ///< The model's points: after outlier removal and MLS (points), or = fused (tsdf).
-  pcl::PolygonMesh mesh;    ///< Triangles with vertex colours and normals.
-  MeshQuality quality;      ///< checkMesh(mesh)
-  std::vector<ClosedHole> closed_holes;            ///< The holes of the mesh closeHoles closed (object frame).
+  ViewCloud::Ptr fused;           ///< Fused points in `object` (voxel averages, or the TSDF surface's vertices).
+  ViewCloud::Ptr smoothed;        ///< The model's points: after outlier removal and MLS (points), or = fused (tsdf).
+  pcl::PolygonMesh mesh;          ///< Triangles with vertex colours and normals.
+  MeshQuality quality;            ///< checkMesh(mesh)
+  std::vector<ClosedHole> holes;  ///< The holes closeHoles found in the mesh, closed or not (object frame).
   float voxel = 0, mls_radius = 0, footprint = 0;  ///< The radii used (metres).
   size_t removed_edge_pixels = 0;                  ///< Depth-edge / flying / silhouette pixels removed.
   std::map<std::string, double> milliseconds;      ///< sampling, fusion, mls, meshing, color
