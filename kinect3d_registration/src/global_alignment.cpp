@@ -628,24 +628,84 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
   {
     const std::vector<Eigen::Matrix4d> before = poses;
     const PoseGraphTurntable turntable_before = turntable;
+    // How far the solved poses bend each edge (rotation, degrees; loop edges 0).
+    auto bends = [&]() {
+      std::vector<double> bend(edges.size(), 0.0);
+      for (size_t k = 0; k < edges.size(); ++k)
+        if (!edges[k].loop)
+          bend[k] = PoseGraphOptimizer::edgeResidual(edges[k], poses[edges[k].source], poses[edges[k].target])
+                        .head<3>()
+                        .norm() *
+                    180.0 / M_PI;
+      return bend;
+    };
+    auto worstOf = [&](const std::vector<double>& bend, const std::vector<char>& skip) {
+      double worst = 0.0;
+      for (size_t k = 0; k < bend.size(); ++k)
+        if (skip.empty() || !skip[k]) worst = std::max(worst, bend[k]);
+      return worst;
+    };
     solve(false);
     // Drift is spread over many edges; a loop edge that needs one edge bent beyond any registration
-    // error is a wrong loop match (a symmetric object matched round): drop it and solve without.
-    double worst = 0.0;
-    for (const PoseGraphEdge& e : edges)
-      if (!e.loop)
-        worst = std::max(worst, PoseGraphOptimizer::edgeResidual(e, poses[e.source], poses[e.target]).head<3>().norm());
-    if (result.loop_edges > 0 && worst * 180.0 / M_PI > G.max_edge_bend_deg) {
+    // error is a wrong loop match (a symmetric object matched round): drop it and solve without. But a
+    // wrong chain edge (ICP in another minimum, the SIFT pairs agreeing) is bent as well, by the
+    // turntable prior rather than by the loop: whether the loop is to blame is asked by solving
+    // without it. Chain edges bent beyond the limit without the loop are the wrong ones: they are
+    // down-weighted (kept, so the graph stays connected) and the loop stays when the others then bend
+    // less than the limit.
+    const std::vector<double> bend = bends();
+    if (result.loop_edges > 0 && worstOf(bend, {}) > G.max_edge_bend_deg) {
+      std::vector<PoseGraphEdge> all_edges = edges;
       std::ostringstream why;
       why << "loop edge " << result.start_view << " <-> " << result.end_view << " bends an edge by "
-          << worst * 180.0 / M_PI << " deg (max " << G.max_edge_bend_deg << "): a wrong loop match, dropped";
-      result.motion_reason += "; " + why.str();
+          << worstOf(bend, {}) << " deg (max " << G.max_edge_bend_deg << ")";
       edges.erase(std::remove_if(edges.begin(), edges.end(), [](const PoseGraphEdge& e) { return e.loop; }),
                   edges.end());
-      result.loop_edges = 0;
       poses = before;
       turntable = turntable_before;
       solve(false);
+      const std::vector<double> bend_without = bends();
+      const std::vector<Eigen::Matrix4d> without_loop = poses;
+      const PoseGraphTurntable turntable_without = turntable;
+      const PoseGraphSummary summary_without = summary;
+      // Chain edges (all_edges minus the loop, in the same order as edges now) bent without the loop.
+      std::vector<char> wrong(all_edges.size(), 0);
+      std::ostringstream wrong_list;
+      int wrong_count = 0;
+      for (size_t k = 0, m = 0; k < all_edges.size(); ++k) {
+        if (all_edges[k].loop) continue;
+        if (bend_without[m] > G.max_edge_bend_deg) {
+          wrong[k] = 1;
+          wrong_list << (wrong_count++ ? ", " : "") << views[all_edges[k].source].view_id << " -> "
+                     << views[all_edges[k].target].view_id << " (" << bend_without[m] << " deg)";
+        }
+        ++m;
+      }
+      bool keep_loop = false;
+      if (wrong_count > 0) {
+        edges = all_edges;
+        for (size_t k = 0; k < edges.size(); ++k)
+          if (wrong[k]) edges[k].information *= G.wrong_edge_weight;
+        poses = before;
+        turntable = turntable_before;
+        solve(false);
+        keep_loop = worstOf(bends(), wrong) <= G.max_edge_bend_deg;
+      }
+      if (keep_loop) {
+        why << ", but without it the chain edge" << (wrong_count > 1 ? "s " : " ") << wrong_list.str() << " still bend"
+            << (wrong_count > 1 ? "" : "s") << " beyond it: the chain edge" << (wrong_count > 1 ? "s are" : " is")
+            << " wrong and down-weighted, the loop kept";
+      } else {
+        why << ": a wrong loop match, dropped";
+        edges = all_edges;
+        edges.erase(std::remove_if(edges.begin(), edges.end(), [](const PoseGraphEdge& e) { return e.loop; }),
+                    edges.end());
+        result.loop_edges = 0;
+        poses = without_loop;
+        turntable = turntable_without;
+        summary = summary_without;
+      }
+      result.motion_reason += "; " + why.str();
     }
   }
 

@@ -108,11 +108,105 @@ void TurntableFitter::compute(const std::vector<Eigen::Matrix4d>& poses, const E
   fit.rotation_rms_deg = std::sqrt(r2 / n);
   fit.translation_rms = std::sqrt(t2 / n);
   fit.is_turntable = fit.rotation_rms_deg <= p.max_rotation_rms_deg && fit.translation_rms <= p.max_translation_rms;
-  why << (fit.is_turntable ? "turntable" : "not a turntable") << ": " << n << " poses turning "
-      << (angles.back() - angles.front()) * kDeg << " deg fit one axis to " << fit.rotation_rms_deg << " deg, "
-      << fit.translation_rms * 1000 << " mm RMS (max " << p.max_rotation_rms_deg << " deg, "
-      << p.max_translation_rms * 1000 << " mm)";
-  fit.reason = why.str();
+  why << n << " poses turning " << (angles.back() - angles.front()) * kDeg << " deg fit one axis to "
+      << fit.rotation_rms_deg << " deg, " << fit.translation_rms * 1000 << " mm RMS (max " << p.max_rotation_rms_deg
+      << " deg, " << p.max_translation_rms * 1000 << " mm)";
+  if (!fit.is_turntable && n >= 3) {
+    // Eq. T4: the steps between consecutive poses, fitted robustly.
+    const int m = n - 1;
+    std::vector<Eigen::Matrix4d> step(m);
+    for (int k = 0; k < m; ++k) step[k] = poses[k].inverse() * poses[k + 1];
+    std::vector<char> inlier(m, 1);
+    TurntableAxis line;
+    std::vector<double> rot(m), trans(m);
+    for (int round = 0; round < 5; ++round) {
+      Eigen::Matrix3d ms = Eigen::Matrix3d::Zero();
+      for (int k = 0; k < m; ++k) {
+        if (!inlier[k]) continue;
+        const Eigen::Matrix3d d = step[k].topLeftCorner<3, 3>() - Eigen::Matrix3d::Identity();
+        ms += d.transpose() * d;
+      }
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(ms);
+      Eigen::Vector3d as = es.eigenvectors().col(0).normalized();
+      if (as.dot(a) < 0) as = -as;  // signed as the poses' axis
+      Eigen::Matrix3d sa = as * as.transpose();
+      Eigen::Vector3d sb = as * as.dot(centre);
+      std::vector<double> phi(m);
+      for (int k = 0; k < m; ++k) {
+        phi[k] = twistAngle(step[k], as);
+        if (!inlier[k]) continue;
+        const Eigen::Matrix3d d = Eigen::Matrix3d::Identity() - Eigen::AngleAxisd(phi[k], as).toRotationMatrix();
+        sa += d.transpose() * d;
+        sb += d.transpose() * step[k].topRightCorner<3, 1>();
+      }
+      line.direction = as;
+      line.point = sa.ldlt().solve(sb);
+      std::vector<char> next(m, 0);
+      int count = 0;
+      for (int k = 0; k < m; ++k) {
+        const Eigen::Matrix4d model = turntablePose(line, phi[k]);
+        rot[k] = rotationAngle(model.topLeftCorner<3, 3>().transpose() * step[k].topLeftCorner<3, 3>()) * kDeg;
+        trans[k] = (step[k] * c - model * c).head<3>().norm();
+        next[k] = rot[k] <= p.step_outlier_deg && trans[k] <= p.step_outlier_translation;
+        count += next[k];
+      }
+      if (count < 2 || next == inlier) {
+        if (count >= 2) inlier = next;
+        break;
+      }
+      inlier = next;
+    }
+    double sr2 = 0.0, st2 = 0.0;
+    int count = 0;
+    for (int k = 0; k < m; ++k) {
+      if (!inlier[k]) continue;
+      sr2 += rot[k] * rot[k];
+      st2 += trans[k] * trans[k];
+      ++count;
+    }
+    fit.steps = m;
+    fit.inlier_steps = count;
+    fit.step_rotation_rms_deg = count > 0 ? std::sqrt(sr2 / count) : 0.0;
+    fit.step_translation_rms = count > 0 ? std::sqrt(st2 / count) : 0.0;
+    // The line in the object frame (the steps' is the first pose's frame).
+    TurntableAxis object_line;
+    object_line.direction = (poses[0].topLeftCorner<3, 3>() * line.direction).normalized();
+    object_line.point = (poses[0] * line.point.homogeneous()).head<3>();
+    // The poses re-chained with each outlier step replaced by the line's turn: a turntable's then fit the
+    // line as poses (Eqs. T2-T3's bounds); a camera that wanders a little at every step does not.
+    double cr2 = 0.0, ct2 = 0.0;
+    Eigen::Matrix4d chained = poses[0];
+    for (int k = 0; k <= m; ++k) {
+      if (k > 0)
+        chained =
+            chained * (inlier[k - 1] ? step[k - 1] : turntablePose(line, twistAngle(step[k - 1], line.direction)));
+      const Eigen::Matrix4d model = turntablePose(object_line, twistAngle(chained, object_line.direction));
+      const double dr = rotationAngle(model.topLeftCorner<3, 3>().transpose() * chained.topLeftCorner<3, 3>()) * kDeg;
+      const double dt = (chained * c - model * c).head<3>().norm();
+      cr2 += dr * dr;
+      ct2 += dt * dt;
+    }
+    const double chained_rotation_rms = std::sqrt(cr2 / n), chained_translation_rms = std::sqrt(ct2 / n);
+    const bool robust = count >= 2 && count >= p.min_step_inlier_fraction * m &&
+                        fit.step_rotation_rms_deg <= p.max_step_rotation_rms_deg &&
+                        fit.step_translation_rms <= p.max_step_translation_rms &&
+                        chained_rotation_rms <= p.max_rotation_rms_deg &&
+                        chained_translation_rms <= p.max_translation_rms;
+    why << (robust ? ", but " : "; ") << count << " of " << m << " steps between them turn about one line to "
+        << fit.step_rotation_rms_deg << " deg, " << fit.step_translation_rms * 1000 << " mm RMS (at least "
+        << p.min_step_inlier_fraction * 100 << " % within " << p.step_outlier_deg << " deg, "
+        << p.step_outlier_translation * 1000 << " mm; max " << p.max_step_rotation_rms_deg << " deg, "
+        << p.max_step_translation_rms * 1000 << " mm RMS), the poses re-chained over them to " << chained_rotation_rms
+        << " deg, " << chained_translation_rms * 1000 << " mm RMS";
+    if (robust) {
+      // The steps' line is the axis; the angles are the poses' twists about it.
+      fit.is_turntable = true;
+      fit.axis = object_line;
+      fit.angles = anglesAbout(object_line.direction);
+      why << ": " << m - count << " wrong step" << (m - count == 1 ? "" : "s");
+    }
+  }
+  fit.reason = (fit.is_turntable ? "turntable: " : "not a turntable: ") + why.str();
 }
 
 bool symmetryAxis(const ViewCloud& cloud, TurntableAxis& axis, double max_ratio, double* ratio) {

@@ -1,6 +1,7 @@
 #include "kinect3d_registration/global_alignment.h"
 
 #include <gtest/gtest.h>
+#include <pcl/common/transforms.h>
 
 #include "kinect3d_capture/builtin_objects.h"
 #include "kinect3d_capture/turntable_simulator.h"
@@ -279,4 +280,36 @@ TEST(GlobalAlignment, PoseGraphRefusesNeighbourEdgesThatDisagreeWithTheFirstSolv
     EXPECT_TRUE(chainOrLoop(e, chain)) << e.source << " -> " << e.target << " kept: " << chain.status;
   EXPECT_NE(chain.status.find("disagrees with the graph"), std::string::npos) << chain.status;
   EXPECT_LT(error(chain.poses[14], scan, 14), 0.5) << chain.status;
+}
+
+TEST(GlobalAlignment, PoseGraphBlamesTheChainEdgesTheTurntableBendsNotTheLoop) {
+  // A drifting box whose view 4 is inconsistent with the turntable: its cloud (and keypoints) tilted by 5 degrees about
+  // a line through the object, as ICP in another minimum leaves a view. The turntable prior bends its
+  // two chain edges by ~5 degrees with or without the loop edge, so the loop is not to blame: those
+  // edges are down-weighted and the loop edge 14 -> 0 is kept (dropping it, as a wrong loop match,
+  // would leave the first solve with the chain's drift).
+  Scan scan = turntableDriftScan("box", 0.3);
+  const Eigen::Vector3d c4 = cloudCentre(*scan.views[4].cloud);
+  const Eigen::Isometry3d tilt = Eigen::Translation3d(c4) *
+                                 Eigen::AngleAxisd(5.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()) *
+                                 Eigen::Translation3d(-c4);
+  ViewCloud::Ptr tilted(new ViewCloud);
+  pcl::transformPointCloudWithNormals(*scan.views[4].cloud, *tilted, Eigen::Matrix4f(tilt.matrix().cast<float>()));
+  scan.views[4].cloud = tilted;
+  auto features = std::make_shared<SiftFeatures>(*scan.views[4].features);  // its keypoints with it
+  for (Eigen::Vector3f& x : features->points) x = (tilt.cast<float>() * x).eval();
+  scan.views[4].features = features;
+  scan.views[4].pose = scan.views[4].pose * tilt.inverse().matrix();
+  GlobalAlignmentParameters p;
+  p.motion = MotionModel::kTurntable;
+  GlobalAlignmentResult result;
+  GlobalAlignment(p).compute(scan.views, result);
+  ASSERT_TRUE(result.aligned) << result.status;
+  EXPECT_NE(result.motion_reason.find("the loop kept"), std::string::npos) << result.motion_reason;
+  EXPECT_EQ(result.motion_reason.find("wrong loop match"), std::string::npos) << result.motion_reason;
+  bool loop_edge = false;
+  for (const PoseGraphEdge& e : result.graph_edges) loop_edge |= e.loop && e.source == 14 && e.target == 0;
+  EXPECT_TRUE(loop_edge) << result.status;
+  for (int i = 0; i < 15; ++i)
+    if (i != 4) EXPECT_LT(error(result.poses[i], scan, i), 0.5) << "view " << i << ": " << result.status;
 }

@@ -62,6 +62,87 @@ TEST(TurntableMotion, RefusesAHandHeldTrajectory) {
   EXPECT_NE(fit.reason.find("not a turntable"), std::string::npos);
 }
 
+namespace {
+
+/// A turntable scan's pairwise poses: each step the true turn times a small error, chained; step
+/// `wrong` (if >= 0) is off by `wrong_deg` about an axis across the turntable's.
+std::vector<Eigen::Matrix4d> chainedTurntable(const TurntableAxis& truth, int views, double step_deg, int wrong,
+                                              double wrong_deg, std::mt19937& rng) {
+  std::vector<Eigen::Matrix4d> poses{Eigen::Matrix4d::Identity()};
+  const Eigen::Vector3d across = truth.direction.unitOrthogonal();
+  for (int k = 0; k + 1 < views; ++k) {
+    // Registration errs about the object (here the axis point), not about the camera.
+    Eigen::Matrix4d at_object = Eigen::Matrix4d::Identity(), back = Eigen::Matrix4d::Identity();
+    at_object.topRightCorner<3, 1>() = truth.point;
+    back.topRightCorner<3, 1>() = -truth.point;
+    Eigen::Matrix4d z =
+        at_object * perturb(back * turntablePose(truth, step_deg * kDeg) * at_object, rng, 0.15, 0.0002) * back;
+    if (k == wrong) {
+      Eigen::Matrix4d e = Eigen::Matrix4d::Identity();
+      e.topLeftCorner<3, 3>() = Eigen::AngleAxisd(wrong_deg * kDeg, across).toRotationMatrix();
+      // about a line through the object (the axis point), as ICP errs
+      e.topRightCorner<3, 1>() = truth.point - e.topLeftCorner<3, 3>() * truth.point;
+      z = z * e;
+    }
+    poses.push_back(poses.back() * z);
+  }
+  return poses;
+}
+
+}  // namespace
+
+TEST(TurntableMotion, OneWrongStepDoesNotHideATurntable) {
+  // 15 views, step 4 off by 4.5 degrees across the axis: every pose after it is tilted, so the poses
+  // miss one axis by ~3 degrees RMS, but 13 of the 14 steps turn about it (Eq. T4).
+  TurntableAxis truth;
+  truth.direction = Eigen::Vector3d(0.05, -0.93, -0.36).normalized();
+  truth.point = Eigen::Vector3d(0.01, 0.05, 0.72);
+  const Eigen::Vector3d centre(0.0, 0.0, 0.7);
+  std::mt19937 rng(3);
+  const std::vector<Eigen::Matrix4d> poses = chainedTurntable(truth, 15, 24.0, 4, 4.5, rng);
+  TurntableFit fit;
+  TurntableFitter().compute(poses, centre, fit);
+  ASSERT_TRUE(fit.valid) << fit.reason;
+  EXPECT_GT(fit.rotation_rms_deg, 1.5) << fit.reason;  // the poses alone would be refused
+  EXPECT_TRUE(fit.is_turntable) << fit.reason;
+  EXPECT_EQ(fit.steps, 14);
+  EXPECT_EQ(fit.inlier_steps, 13) << fit.reason;
+  EXPECT_NE(fit.reason.find("1 wrong step"), std::string::npos) << fit.reason;
+  // The axis is the steps' (view 0's frame: the truth's), not the tilted poses' compromise.
+  EXPECT_LT(std::acos(std::min(1.0, fit.axis.direction.dot(truth.direction))) / kDeg, 0.5) << fit.reason;
+  const Eigen::Vector3d d = fit.axis.point - truth.point;
+  EXPECT_LT((d - d.dot(truth.direction) * truth.direction).norm(), 0.002);
+  // Too many wrong steps: refused.
+  TurntableFitParameters strict;
+  strict.min_step_inlier_fraction = 1.0;
+  TurntableFitter(strict).compute(poses, centre, fit);
+  EXPECT_FALSE(fit.is_turntable) << fit.reason;
+}
+
+TEST(TurntableMotion, RefusesASmoothHandHeldTrajectoryStepByStep) {
+  // 60 views carried round the object: small steps, each close to a turn, but the camera rises and
+  // falls by 3 cm and nods by 10 degrees twice a turn; neither the poses nor their steps fit one axis.
+  const Eigen::Vector3d centre(0.0, 0.0, 0.7);
+  std::vector<Eigen::Matrix4d> poses;
+  for (int i = 0; i < 60; ++i) {
+    const double a = i * 6.0 * kDeg;
+    const Eigen::Vector3d axis = Eigen::Vector3d(0.18 * std::sin(2 * a), -1.0, 0.0).normalized();
+    Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();
+    pose.topLeftCorner<3, 3>() = Eigen::AngleAxisd(a, axis).toRotationMatrix();
+    const Eigen::Vector3d wander(0.0, 0.03 * std::sin(2 * a), 0.02 * std::cos(2 * a));
+    pose.topRightCorner<3, 1>() = centre - pose.topLeftCorner<3, 3>() * centre + wander;
+    poses.push_back(pose);
+  }
+  TurntableFit fit;
+  TurntableFitter().compute(poses, centre, fit);
+  ASSERT_TRUE(fit.valid) << fit.reason;
+  EXPECT_FALSE(fit.is_turntable) << fit.reason;
+  EXPECT_EQ(fit.steps, 59) << fit.reason;
+  // Each step is close to a turn: most are inliers, so the re-chained poses are what refuse it.
+  EXPECT_GT(fit.inlier_steps, 0.6 * fit.steps) << fit.reason;
+  EXPECT_NE(fit.reason.find("not a turntable"), std::string::npos);
+}
+
 TEST(TurntableMotion, NeedsEnoughTurnForAnAxis) {
   std::vector<Eigen::Matrix4d> poses;
   TurntableAxis axis;

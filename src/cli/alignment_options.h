@@ -31,6 +31,12 @@ struct AlignmentOptions {
          "posegraph: ICP iterations per edge at most (edges start from the registered poses)")  //
         ("edge-points", po::value(&p.posegraph.max_source_points)->default_value(p.posegraph.max_source_points),
          "posegraph: source points per edge ICP iteration (evenly subsampled)")  //
+        ("max-edge-disagreement-deg",
+         po::value(&p.posegraph.max_edge_disagreement_deg)->default_value(p.posegraph.max_edge_disagreement_deg),
+         "posegraph: a neighbour edge that disagrees with the first solve by more is refused")  //
+        ("max-edge-bend-deg", po::value(&p.posegraph.max_edge_bend_deg)->default_value(p.posegraph.max_edge_bend_deg),
+         "posegraph: a loop edge whose first solve bends a chain edge by more is dropped (unless the turntable "
+         "prior bends it as far without the loop: then the chain edge is down-weighted)")  //
         ("robust-loss", po::value(&robust_loss)->default_value(robust_loss),
          "posegraph edge loss: cauchy | huber | none")  //
         ("refine-views", po::value(&refine_views)->default_value(refine_views),

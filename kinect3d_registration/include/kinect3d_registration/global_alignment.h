@@ -95,6 +95,10 @@ struct PoseGraphAlignmentParameters {
   /// The first solve (least squares, chain and loop edges) may bend no edge by more than this (degrees):
   /// drift spreads over many edges, a wrong loop match bends a few far.
   double max_edge_bend_deg = 3.0;
+  /// ... unless the chain edges it bends are bent as far without it (by the turntable prior: a chain edge
+  /// off the axis by more than that is wrong, not the loop): their information is scaled by this and
+  /// the loop is kept when no other edge then bends beyond max_edge_bend_deg.
+  double wrong_edge_weight = 0.01;
   /// A neighbour edge is registered at the poses of the first solve (chain and loop edges, whose errors
   /// are the chain's drift spread round the loop, a fraction of a degree between near views); one that
   /// disagrees with them by more than this rotation (degrees) converged to another minimum (a small

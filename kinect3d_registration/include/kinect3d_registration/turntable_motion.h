@@ -9,6 +9,11 @@
 //   p = argmin sum_i |(I - R(a, theta_i)) p - t_i|^2      (Eq. T3, with a.p = a.c fixing p along the axis)
 // and reports how far the poses are from the model (rotation RMS, and the RMS displacement of the
 // object centre c): a turntable scan fits to its registration noise, a hand-held one does not.
+// One wrong pairwise step tilts every pose after it, so when the poses miss the bounds the steps
+// D_k = T_k^-1 T_k+1 are fitted robustly (Eq. T4): each is A(phi_k) about the same line, in its own
+// frame, for a turntable; Eqs. T2-T3 over the inlier steps (trimmed, iterated), and the decision on
+// how many steps are inliers, how closely they turn about the line, and how closely the poses re-chained
+// over the inliers (outlier steps replaced by the line's turn) fit it.
 //
 // symmetryAxis() finds the axis of a surface of revolution from its own points: a rotation about that
 // axis moves every point along its surface, so the point-to-plane normal matrix
@@ -44,6 +49,20 @@ struct TurntableFitParameters {
   /// hand-held camera leaves the circle by centimetres and turns about changing axes).
   double max_rotation_rms_deg = 1.5;
   double max_translation_rms = 0.008;
+  /// Robust test (Eq. T4), when the poses miss those bounds: a wrong pairwise step tilts every pose after
+  /// it, so the poses can leave one axis by degrees while all other steps turn about it. Each step
+  /// between consecutive poses is itself a turn about the same line (in its own frame, which a turn about
+  /// the line maps onto itself); a step is an outlier when it leaves the line fitted to the inlier steps
+  /// by more than step_outlier_deg or step_outlier_translation (at the object's centre), and the poses
+  /// are a turntable's when at least min_step_inlier_fraction of the steps are inliers whose RMS is
+  /// within max_step_rotation_rms_deg and max_step_translation_rms, and the poses re-chained with each
+  /// outlier step replaced by the line's turn fit the line within the bounds above (a hand-held camera's
+  /// steps wander by centimetres and turn about changing axes, or wander a little at every step).
+  double step_outlier_deg = 1.5;
+  double step_outlier_translation = 0.003;
+  double min_step_inlier_fraction = 0.6;
+  double max_step_rotation_rms_deg = 0.75;
+  double max_step_translation_rms = 0.0015;
 };
 
 struct TurntableFit {
@@ -53,7 +72,10 @@ struct TurntableFit {
   double rotation_rms_deg = 0;  ///< RMS angle of A(theta_i)^-1 R_i
   double translation_rms = 0;   ///< RMS of |T_i c - A(theta_i) c|, metres
   double max_rotation_deg = 0, max_translation = 0;
-  bool is_turntable = false;  ///< valid and within the parameters' bounds
+  /// Eq. T4 (computed when the poses miss the bounds): steps, inlier steps, their RMS off the line.
+  int steps = 0, inlier_steps = 0;
+  double step_rotation_rms_deg = 0, step_translation_rms = 0;
+  bool is_turntable = false;  ///< valid and within the parameters' bounds (the poses', or Eq. T4's)
   std::string reason;         ///< Why it is or is not a turntable, with the figures.
 };
 
