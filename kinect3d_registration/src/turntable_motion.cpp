@@ -150,11 +150,9 @@ void TurntableFitter::compute(const std::vector<Eigen::Matrix4d>& poses, const E
         next[k] = rot[k] <= p.step_outlier_deg && trans[k] <= p.step_outlier_translation;
         count += next[k];
       }
-      if (count < 2 || next == inlier) {
-        if (count >= 2) inlier = next;
-        break;
-      }
+      const bool settled = next == inlier;
       inlier = next;
+      if (count < 2 || settled) break;
     }
     double sr2 = 0.0, st2 = 0.0;
     int count = 0;
@@ -187,17 +185,24 @@ void TurntableFitter::compute(const std::vector<Eigen::Matrix4d>& poses, const E
       ct2 += dt * dt;
     }
     const double chained_rotation_rms = std::sqrt(cr2 / n), chained_translation_rms = std::sqrt(ct2 / n);
+    // The steps' own noise adds up over the scan as a random walk (sqrt(m) times the step RMS); a
+    // camera that wanders the same way at every step adds up linearly, m times.
+    const double walk = std::sqrt(static_cast<double>(m));
+    const double max_chained_rotation = std::max(p.max_rotation_rms_deg, walk * fit.step_rotation_rms_deg);
+    const double max_chained_translation = std::max(p.max_translation_rms, walk * fit.step_translation_rms);
     const bool robust = count >= 2 && count >= p.min_step_inlier_fraction * m &&
                         fit.step_rotation_rms_deg <= p.max_step_rotation_rms_deg &&
                         fit.step_translation_rms <= p.max_step_translation_rms &&
-                        chained_rotation_rms <= p.max_rotation_rms_deg &&
-                        chained_translation_rms <= p.max_translation_rms;
+                        chained_rotation_rms <= max_chained_rotation &&
+                        chained_translation_rms <= max_chained_translation;
     why << (robust ? ", but " : "; ") << count << " of " << m << " steps between them turn about one line to "
         << fit.step_rotation_rms_deg << " deg, " << fit.step_translation_rms * 1000 << " mm RMS (at least "
         << p.min_step_inlier_fraction * 100 << " % within " << p.step_outlier_deg << " deg, "
         << p.step_outlier_translation * 1000 << " mm; max " << p.max_step_rotation_rms_deg << " deg, "
         << p.max_step_translation_rms * 1000 << " mm RMS), the poses re-chained over them to " << chained_rotation_rms
-        << " deg, " << chained_translation_rms * 1000 << " mm RMS";
+        << " deg, " << chained_translation_rms * 1000 << " mm RMS (max " << max_chained_rotation << " deg, "
+        << max_chained_translation * 1000 << " mm: the larger of the poses' bounds and the steps' RMS times sqrt(" << m
+        << "))";
     if (robust) {
       // The steps' line is the axis; the angles are the poses' twists about it.
       fit.is_turntable = true;

@@ -67,7 +67,7 @@ namespace {
 /// A turntable scan's pairwise poses: each step the true turn times a small error, chained; step
 /// `wrong` (if >= 0) is off by `wrong_deg` about an axis across the turntable's.
 std::vector<Eigen::Matrix4d> chainedTurntable(const TurntableAxis& truth, int views, double step_deg, int wrong,
-                                              double wrong_deg, std::mt19937& rng) {
+                                              double wrong_deg, std::mt19937& rng, double noise_deg = 0.15) {
   std::vector<Eigen::Matrix4d> poses{Eigen::Matrix4d::Identity()};
   const Eigen::Vector3d across = truth.direction.unitOrthogonal();
   for (int k = 0; k + 1 < views; ++k) {
@@ -76,7 +76,7 @@ std::vector<Eigen::Matrix4d> chainedTurntable(const TurntableAxis& truth, int vi
     at_object.topRightCorner<3, 1>() = truth.point;
     back.topRightCorner<3, 1>() = -truth.point;
     Eigen::Matrix4d z =
-        at_object * perturb(back * turntablePose(truth, step_deg * kDeg) * at_object, rng, 0.15, 0.0002) * back;
+        at_object * perturb(back * turntablePose(truth, step_deg * kDeg) * at_object, rng, noise_deg, 0.0002) * back;
     if (k == wrong) {
       Eigen::Matrix4d e = Eigen::Matrix4d::Identity();
       e.topLeftCorner<3, 3>() = Eigen::AngleAxisd(wrong_deg * kDeg, across).toRotationMatrix();
@@ -119,18 +119,19 @@ TEST(TurntableMotion, OneWrongStepDoesNotHideATurntable) {
   EXPECT_FALSE(fit.is_turntable) << fit.reason;
 }
 
-TEST(TurntableMotion, RefusesASmoothHandHeldTrajectoryStepByStep) {
-  // 60 views carried round the object: small steps, each close to a turn, but the camera rises and
-  // falls by 3 cm and nods by 10 degrees twice a turn; neither the poses nor their steps fit one axis.
+TEST(TurntableMotion, RefusesASteadyHandHeldTrajectoryStepByStep) {
+  // 60 views carried steadily round the object: every step is within a turn's noise (the camera rises by
+  // 0.5 mm and tips by 0.04 degrees per step), so the steps are inliers, but the same way every time: over
+  // the scan 3 cm and 2.4 degrees, far more than the steps' noise adds up to (Eq. T4's re-chained poses).
   const Eigen::Vector3d centre(0.0, 0.0, 0.7);
   std::vector<Eigen::Matrix4d> poses;
   for (int i = 0; i < 60; ++i) {
     const double a = i * 6.0 * kDeg;
-    const Eigen::Vector3d axis = Eigen::Vector3d(0.18 * std::sin(2 * a), -1.0, 0.0).normalized();
     Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();
-    pose.topLeftCorner<3, 3>() = Eigen::AngleAxisd(a, axis).toRotationMatrix();
-    const Eigen::Vector3d wander(0.0, 0.03 * std::sin(2 * a), 0.02 * std::cos(2 * a));
-    pose.topRightCorner<3, 1>() = centre - pose.topLeftCorner<3, 3>() * centre + wander;
+    pose.topLeftCorner<3, 3>() =
+        (Eigen::AngleAxisd(i * 0.04 * kDeg, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(a, -Eigen::Vector3d::UnitY()))
+            .toRotationMatrix();
+    pose.topRightCorner<3, 1>() = centre - pose.topLeftCorner<3, 3>() * centre + Eigen::Vector3d(0, 0.0005 * i, 0);
     poses.push_back(pose);
   }
   TurntableFit fit;
@@ -138,9 +139,19 @@ TEST(TurntableMotion, RefusesASmoothHandHeldTrajectoryStepByStep) {
   ASSERT_TRUE(fit.valid) << fit.reason;
   EXPECT_FALSE(fit.is_turntable) << fit.reason;
   EXPECT_EQ(fit.steps, 59) << fit.reason;
-  // Each step is close to a turn: most are inliers, so the re-chained poses are what refuse it.
-  EXPECT_GT(fit.inlier_steps, 0.6 * fit.steps) << fit.reason;
+  EXPECT_GT(fit.inlier_steps, 0.6 * fit.steps) << fit.reason;  // each step alone passes
+  EXPECT_LE(fit.step_rotation_rms_deg, 0.75) << fit.reason;
+  EXPECT_LE(fit.step_translation_rms, 0.0015) << fit.reason;
   EXPECT_NE(fit.reason.find("not a turntable"), std::string::npos);
+  // The turntable of the test above with noisier steps (0.4 degrees, as a plain surface's edges) still is
+  // one.
+  TurntableAxis truth;
+  truth.direction = Eigen::Vector3d(0.05, -0.93, -0.36).normalized();
+  truth.point = Eigen::Vector3d(0.01, 0.05, 0.72);
+  std::mt19937 rng(5);
+  const std::vector<Eigen::Matrix4d> noisy = chainedTurntable(truth, 15, 24.0, 4, 4.5, rng, 0.4);
+  TurntableFitter().compute(noisy, centre, fit);
+  EXPECT_TRUE(fit.is_turntable) << fit.reason;
 }
 
 TEST(TurntableMotion, NeedsEnoughTurnForAnAxis) {

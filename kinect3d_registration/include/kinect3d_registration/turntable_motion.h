@@ -56,8 +56,9 @@ struct TurntableFitParameters {
   /// by more than step_outlier_deg or step_outlier_translation (at the object's centre), and the poses
   /// are a turntable's when at least min_step_inlier_fraction of the steps are inliers whose RMS is
   /// within max_step_rotation_rms_deg and max_step_translation_rms, and the poses re-chained with each
-  /// outlier step replaced by the line's turn fit the line within the bounds above (a hand-held camera's
-  /// steps wander by centimetres and turn about changing axes, or wander a little at every step).
+  /// outlier step replaced by the line's turn fit the line within the bounds above or, if larger, the
+  /// steps' RMS times sqrt(steps) (their noise adds up as a random walk; a hand-held camera's steps wander
+  /// by centimetres and turn about changing axes, or wander a little the same way at every step).
   double step_outlier_deg = 1.5;
   double step_outlier_translation = 0.003;
   double min_step_inlier_fraction = 0.6;
