@@ -115,8 +115,9 @@ struct PoseGraphAlignmentParameters {
   /// 4. Joint multi-view refinement (multiview_refinement.h) of the solved graph's poses from the raw
   /// overlaps of every pair it joined (the edges the robust loss kept), with their SIFT pairs. Off by
   /// default: on `bench alignment` (Kinect v1, 11 textured objects) it moved the pooled errors both ways
-  /// (15 views: median 0.247 -> 0.293 deg, max 1.196 -> 1.344; 45 views: max 1.580 -> 1.567, last 0.391 ->
-  /// 0.288, the box's max 0.171 -> 0.217), README "Benchmark: global alignment".
+  /// (15 views: median 0.247 -> 0.259 deg, max 1.196 -> 1.231; 45 views: max 1.580 -> 1.496, last 0.391 ->
+  /// 0.281, the box's max 0.171 -> 0.217; Kinect v2 15 views last 1.711 -> 2.601), README "Benchmark:
+  /// global alignment".
   bool refine_views = false;
   MultiViewRefinementParameters refinement;
 };

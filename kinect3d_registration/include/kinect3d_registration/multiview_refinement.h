@@ -78,10 +78,12 @@ struct MultiViewRefinementParameters {
   DepthNoiseModel noise;
   double focal_px = 525.0;
   /// The joint solve: the turntable prior's sigmas (Eqs. G3-G4) and iterations of `graph`, with this loss
-  /// on each pair (none: the correspondences are gated and Huber-weighted, the pairs are the graph's
-  /// verified ones).
+  /// on each pair's one-step edge (scale graph.loss_scale). Cauchy, as the graph's robust solve: a pair
+  /// whose fresh correspondences disagree with the rest counts less. Measured (bench alignment, Kinect v1,
+  /// 11 textured objects, refinement on): none -> cauchy 15 views median / max / last 0.293 / 1.344 / 0.577
+  /// -> 0.259 / 1.231 / 0.537 deg, 45 views 0.249 / 1.567 / 0.288 -> 0.252 / 1.496 / 0.281.
   PoseGraphParameters graph;
-  RobustLoss loss = RobustLoss::kNone;
+  RobustLoss loss = RobustLoss::kCauchy;
   /// Safeguard: a refinement that moves any view farther than this from its input pose (degrees)
   /// left the basin the graph found; the input poses are kept and the result says why.
   double max_change_deg = 2.0;
