@@ -125,8 +125,9 @@ TEST(CliEvaluate, AModelAgainstItsReferenceAndBadInput) {
 
 TEST(CliExperiment, WritesTheTablesAPlotAndJson) {
   const std::string dir = kinect3d_test::scratchDir("cli_experiment");
-  const auto r = kinect3d_test::runCli("experiment --objects box --views 12 --sensor kinect1 --tables 3-2 --json " +
-                                       dir + "/e.json --markdown " + dir + "/e.md --plots " + dir + "/plots");
+  const auto r = kinect3d_test::runCli(
+      "experiment --objects box --views 12 --sensor kinect1 --tables 3-2 --true-poses --converged-deg 0.001 --json " +
+      dir + "/e.json --markdown " + dir + "/e.md --plots " + dir + "/plots");
   ASSERT_EQ(r.status, 0) << r.output;
   const std::string md = slurp(dir + "/e.md");
   EXPECT_NE(md.find("**Table 3-2**"), std::string::npos) << md;
@@ -135,4 +136,21 @@ TEST(CliExperiment, WritesTheTablesAPlotAndJson) {
   const auto& a = j["cells"]["kinect1"]["box"]["12"]["A"];
   EXPECT_LT(a["rmse_mm"].get<double>(), 3.0) << a.dump();
   EXPECT_EQ(a["registered"].get<int>(), 12);
+  // Convergence is judged on the pose errors: with a 0.001 deg bound no real run converges, and the table
+  // says so while still giving the RMSE of what was built.
+  const double worst = a["rotation_max_deg"].get<double>();
+  EXPECT_GT(worst, 0.001) << a.dump();
+  EXPECT_LT(worst, 2.0) << a.dump();
+  EXPECT_FALSE(a["converged"].get<bool>()) << a.dump();
+  EXPECT_NE(a["note"].get<std::string>().find("worst pose"), std::string::npos) << a.dump();
+  EXPECT_NE(md.find("| n.c. ("), std::string::npos) << md;
+  // --true-poses: each method's frames fused at the ground-truth poses. Ours there is no worse than with its
+  // estimated poses; the baseline's TSDF at the true poses is a model of the box (a pose applied the wrong way
+  // round would put it centimetres off).
+  const auto& at_truth = j["cells"]["kinect1"]["box"]["12"]["A_truth"];
+  EXPECT_LE(at_truth["rmse_mm"].get<double>(), a["rmse_mm"].get<double>() + 0.02) << at_truth.dump();
+  const auto& kinfu_truth = j["cells"]["kinect1"]["box"]["12"]["KinFu_truth"];
+  EXPECT_LT(kinfu_truth["rmse_mm"].get<double>(), 1.5) << kinfu_truth.dump();
+  EXPECT_TRUE(kinfu_truth["converged"].get<bool>()) << kinfu_truth.dump();
+  EXPECT_NE(md.find("at the true poses"), std::string::npos) << md;
 }

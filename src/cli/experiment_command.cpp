@@ -89,10 +89,50 @@ struct Cell {
   double rmse_mm = NAN;
   double accuracy_mm = NAN, completeness_mm = NAN, f1 = NAN, f2 = NAN;
   int registered = 0, views = 0, lost = 0;
+  size_t dropped_vertices = 0;  ///< the baseline's mesh clean-up: vertices of small floating fragments
+  /// Camera pose error against the ground truth over the views in the model: rotation (deg), translation (mm).
+  double rotation_median_deg = NAN, rotation_max_deg = NAN, translation_median_mm = NAN;
   double seconds = 0;
-  bool failed = false;
+  bool failed = false;  ///< Did not converge (see `converged`); the RMSE, if any, is of what was built.
   std::string note;
 };
+
+/// What "converged" means in Tables 3-2 / 3-3 (and the README): every view is in the model (ours: registered,
+/// recovered or placed by the turntable step; the baseline: odometry succeeded on every frame) and no camera
+/// pose is off the ground truth by more than `max_rotation_deg`. A run that passes builds a model of the whole
+/// object from poses good enough to compare fusion with fusion; one that does not is reported as "did not
+/// converge" with its reason and, for reference, the RMSE of what it built.
+struct Convergence {
+  double max_rotation_deg = 2.0;
+};
+
+/// Median and worst rotation error and median translation error of `estimated` (view -> object) against
+/// `truth` over the views in `use`, into `cell`; then `cell.failed` and `cell.note` by `convergence`.
+void judgePoses(const std::vector<Eigen::Matrix4d>& estimated, const std::vector<Eigen::Isometry3d>& truth,
+                const std::vector<bool>& use, const Convergence& convergence, Cell& cell) {
+  std::vector<double> rot, trans;
+  for (size_t i = 0; i < estimated.size() && i < truth.size(); ++i) {
+    if (!use[i]) continue;
+    const Eigen::Matrix3d r = truth[i].rotation().transpose() * estimated[i].topLeftCorner<3, 3>();
+    rot.push_back(Eigen::AngleAxisd(r).angle() * 180.0 / M_PI);
+    trans.push_back(1000.0 * (estimated[i].topRightCorner<3, 1>() - truth[i].translation()).norm());
+  }
+  auto median = [](std::vector<double> v) -> double {
+    if (v.empty()) return NAN;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  cell.rotation_median_deg = median(rot);
+  cell.translation_median_mm = median(trans);
+  cell.rotation_max_deg = rot.empty() ? NAN : *std::max_element(rot.begin(), rot.end());
+  if (std::isfinite(cell.rotation_max_deg) && cell.rotation_max_deg > convergence.max_rotation_deg) {
+    cell.failed = true;
+    char note[96];
+    std::snprintf(note, sizeof note, "worst pose %.2f deg off (> %.1f)", cell.rotation_max_deg,
+                  convergence.max_rotation_deg);
+    cell.note += (cell.note.empty() ? "" : "; ") + std::string(note);
+  }
+}
 
 nlohmann::json toJson(const Cell& c) {
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
@@ -104,7 +144,12 @@ nlohmann::json toJson(const Cell& c) {
           {"registered", c.registered},
           {"views", c.views},
           {"lost", c.lost},
+          {"dropped_vertices", c.dropped_vertices},
+          {"rotation_median_deg", num(c.rotation_median_deg)},
+          {"rotation_max_deg", num(c.rotation_max_deg)},
+          {"translation_median_mm", num(c.translation_median_mm)},
           {"seconds", c.seconds},
+          {"converged", !c.failed},
           {"failed", c.failed},
           {"note", c.note}};
 }
@@ -118,9 +163,18 @@ void evaluateInto(const ViewCloud& model, const TriangleMesh& reference, Cell& c
   if (e.fscores.size() >= 2) cell.f1 = e.fscores[0].fscore, cell.f2 = e.fscores[1].fscore;
 }
 
+/// Ground truth of a scan for judging a run: the reference surface and the poses (view -> object) of `frames`.
+struct Truth {
+  const TriangleMesh* reference = nullptr;
+  const std::vector<Eigen::Isometry3d>* poses = nullptr;
+  Convergence convergence;
+  /// Also fuse the same registered views at the ground-truth poses into `true_pose_cell` (fusion error alone).
+  Cell* true_pose_cell = nullptr;
+};
+
 /// The whole method (what `kinect3d reconstruct` runs) over `frames`; the model in `model`.
 Cell runOurs(const std::vector<const RGBDFrame*>& frames, const Config& config, DepthSensorType sensor,
-             ModelBuilderParameters builder, const TriangleMesh* reference, BuiltModel* model_out = nullptr) {
+             ModelBuilderParameters builder, const Truth& truth, BuiltModel* model_out = nullptr) {
   const auto start = std::chrono::steady_clock::now();
   ReconstructionPipelineParameters params;
   // The sensor's noise model for registration and fusion, as `reconstruct --sensor` sets it.
@@ -142,14 +196,24 @@ Cell runOurs(const std::vector<const RGBDFrame*>& frames, const Config& config, 
       [](const ViewOutcome&) {});
   GlobalAlignmentResult alignment;
   pipeline.align(alignment);
-  std::vector<ModelViewInput> inputs;
-  for (const ViewOutcome& o : pipeline.outcomes()) {
-    if (!o.registered) continue;
+  // The views `reconstruct` fuses: registered, recovered by global alignment, or placed by the turntable step.
+  std::vector<ModelViewInput> inputs, true_pose_inputs;
+  std::vector<Eigen::Matrix4d> poses;
+  std::vector<bool> in_model;
+  for (size_t i = 0; i < pipeline.outcomes().size(); ++i) {
+    const ViewOutcome& o = pipeline.outcomes()[i];
+    poses.push_back(o.pose);
+    in_model.push_back(o.inModel());
+    if (!o.inModel()) continue;
     ModelViewInput in;
     in.cloud = o.registration.cloud;
     in.pose = o.pose;
     in.frame = o.frame;
     inputs.push_back(in);
+    if (truth.true_pose_cell && truth.poses) {
+      in.pose = (*truth.poses)[i].matrix();
+      true_pose_inputs.push_back(in);
+    }
   }
   Cell cell;
   cell.views = static_cast<int>(frames.size());
@@ -159,27 +223,53 @@ Cell runOurs(const std::vector<const RGBDFrame*>& frames, const Config& config, 
     cell.note = "no view registered";
     return cell;
   }
+  if (cell.registered < cell.views) {
+    cell.failed = true;
+    cell.note = std::to_string(cell.views - cell.registered) + " views not merged";
+  }
+  if (truth.poses) judgePoses(poses, *truth.poses, in_model, truth.convergence, cell);
   BuiltModel model;
   ModelBuilder(builder).compute(inputs, model);
-  if (reference) evaluateInto(*model.smoothed, *reference, cell);
-  cell.failed = cell.registered < cell.views;
-  if (cell.failed) cell.note = std::to_string(cell.views - cell.registered) + " views not merged";
+  if (truth.reference) evaluateInto(*model.smoothed, *truth.reference, cell);
   cell.seconds = secondsSince(start);
+  if (truth.true_pose_cell && truth.reference && !true_pose_inputs.empty()) {
+    const auto fusion_start = std::chrono::steady_clock::now();
+    Cell& t = *truth.true_pose_cell;
+    t = Cell();
+    t.views = cell.views;
+    t.registered = cell.registered;
+    BuiltModel at_truth;
+    ModelBuilder(builder).compute(true_pose_inputs, at_truth);
+    evaluateInto(*at_truth.smoothed, *truth.reference, t);
+    t.rotation_median_deg = t.rotation_max_deg = t.translation_median_mm = 0;
+    t.seconds = secondsSince(fusion_start);
+  }
   if (model_out) *model_out = std::move(model);
   return cell;
 }
 
 #ifdef KINECT3D_HAVE_OPEN3D
-Cell runKinfu(const Scan& scan) {
-  const KinfuBaselineResult r = open3dKinfuBaseline(scan.frames);
+/// The KinectFusion-style baseline on the scan's frames, which carry the same (ground-truth) masks ours gets;
+/// with `at_truth`, its TSDF fusion alone at the ground-truth poses.
+Cell runKinfu(const Scan& scan, const Convergence& convergence, bool at_truth = false) {
+  std::vector<Eigen::Matrix4d> truth;
+  for (const Eigen::Isometry3d& t : scan.truth) truth.push_back(t.matrix());
+  const KinfuBaselineResult r = at_truth ? open3dTsdfFusion(scan.frames, truth) : open3dKinfuBaseline(scan.frames);
   Cell cell;
   cell.views = static_cast<int>(scan.frames.size());
   cell.registered = cell.views - r.lost;
   cell.lost = r.lost;
+  cell.dropped_vertices = r.dropped_vertices;
   cell.seconds = r.milliseconds / 1000.0;
+  // KinectFusion loses track between frames too far apart: the thesis reports such runs as "Failed".
+  if (r.lost > 0) {
+    cell.failed = true;
+    cell.note = "tracking lost on " + std::to_string(r.lost) + " of " + std::to_string(cell.views - 1) + " frames";
+  }
+  judgePoses(r.poses, scan.truth, std::vector<bool>(r.poses.size(), true), convergence, cell);
   if (r.vertices.size() < 100) {
     cell.failed = true;
-    cell.note = "empty TSDF mesh";
+    cell.note += (cell.note.empty() ? "" : "; ") + std::string("empty TSDF mesh");
     return cell;
   }
   ViewCloud cloud;
@@ -189,10 +279,6 @@ Cell runKinfu(const Scan& scan) {
     cloud.push_back(p);
   }
   evaluateInto(cloud, scan.reference, cell);
-  // KinectFusion loses track between frames too far apart: the thesis reports such runs as "Failed".
-  cell.failed = r.lost > 0;
-  if (cell.failed)
-    cell.note = "tracking lost on " + std::to_string(r.lost) + " of " + std::to_string(cell.views - 1) + " frames";
   return cell;
 }
 #endif
@@ -327,9 +413,7 @@ std::string fmt(double v, const char* f = "%.3f") {
 }
 
 std::string cellText(const Cell& c) {
-  return c.failed && !std::isfinite(c.rmse_mm) ? "Failed"
-         : c.failed                            ? "Failed (" + fmt(c.rmse_mm) + ")"
-                                               : fmt(c.rmse_mm);
+  return c.failed && !std::isfinite(c.rmse_mm) ? "n.c." : c.failed ? "n.c. (" + fmt(c.rmse_mm) + ")" : fmt(c.rmse_mm);
 }
 
 int runExperiment(int argc, char** argv) {
@@ -338,6 +422,8 @@ int runExperiment(int argc, char** argv) {
                                                    meshes = defaultSelfTestMeshes();
   double distance = 0.7;
   int color_views = 30, trials = 5;
+  bool true_poses = false;
+  Convergence convergence;
   uint64_t seed = 1;
   po::options_description options("experiment options");
   options.add_options()("json", po::value(&json_path), "write every cell here")("markdown", po::value(&markdown_path),
@@ -354,7 +440,12 @@ int runExperiment(int argc, char** argv) {
       "color-views", po::value(&color_views)->default_value(color_views),
       "colour table: views simulated; every other one reconstructs, the rest are rendered and compared")(
       "trials", po::value(&trials)->default_value(trials), "Table 3-1 trials")(
-      "seed", po::value(&seed)->default_value(seed), "simulator noise seed");
+      "seed", po::value(&seed)->default_value(seed), "simulator noise seed")(
+      "true-poses", po::bool_switch(&true_poses),
+      "Tables 3-2 / 3-3: also fuse each method's frames at the ground-truth poses (its fusion error alone)")(
+      "converged-deg", po::value(&convergence.max_rotation_deg)->default_value(convergence.max_rotation_deg),
+      "Tables 3-2 / 3-3: a run converged when every view is in the model and no camera pose is off the truth by "
+      "more than this (deg)");
   po::positional_options_description pos;
   po::variables_map vm;
   if (!parseOptions(argc, argv,
@@ -421,7 +512,7 @@ int runExperiment(int argc, char** argv) {
   for (DepthSensorType sensor : sensor_types) {
     for (size_t o = 0; o < objects.size(); ++o) {
       for (int n : views) {
-        total += wants("3-2") ? 2 : 0;
+        total += wants("3-2") ? (true_poses ? 3 : 2) : 0;
         if (sensor == DepthSensorType::kKinect1 && wants("5")) total += 3 + (wants("3-2") ? 0 : 1);
         if (sensor == DepthSensorType::kKinect1 && wants("5-2") && n == table52_views) total += 3;
       }
@@ -461,17 +552,25 @@ int runExperiment(int argc, char** argv) {
           std::vector<const RGBDFrame*> frames;
           for (const RGBDFrame& f : scan.frames) frames.push_back(&f);
           const ModelBuilderParameters builder;
-          if (need_a)
-            run(sensor, object.name, n, "A", [&] { return runOurs(frames, A, sensor_type, builder, &scan.reference); });
+          Truth truth{&scan.reference, &scan.truth, convergence, nullptr};
+          if (need_a) {
+            Cell at_truth;
+            Truth a_truth = truth;
+            if (true_poses && wants("3-2")) a_truth.true_pose_cell = &at_truth;
+            run(sensor, object.name, n, "A", [&] { return runOurs(frames, A, sensor_type, builder, a_truth); });
+            if (a_truth.true_pose_cell && std::isfinite(at_truth.rmse_mm))
+              cells[sensor][object.name][n]["A_truth"] = at_truth;
+          }
           if (wants("3-2")) {
 #ifdef KINECT3D_HAVE_OPEN3D
-            run(sensor, object.name, n, "KinFu", [&] { return runKinfu(scan); });
+            run(sensor, object.name, n, "KinFu", [&] { return runKinfu(scan, convergence); });
+            if (true_poses)
+              run(sensor, object.name, n, "KinFu_truth", [&] { return runKinfu(scan, convergence, true); });
 #endif
           }
           if (need_ch5) {
             for (const Config& c : ch5)
-              run(sensor, object.name, n, c.name,
-                  [&] { return runOurs(frames, c, sensor_type, builder, &scan.reference); });
+              run(sensor, object.name, n, c.name, [&] { return runOurs(frames, c, sensor_type, builder, truth); });
           }
           if (need_52) {
             for (const Config& c : denoisers) {
@@ -479,8 +578,7 @@ int runExperiment(int argc, char** argv) {
                 cells[sensor][object.name][n][c.name] = cells[sensor][object.name][n]["denoise"];
                 continue;
               }
-              run(sensor, object.name, n, c.name,
-                  [&] { return runOurs(frames, c, sensor_type, builder, &scan.reference); });
+              run(sensor, object.name, n, c.name, [&] { return runOurs(frames, c, sensor_type, builder, truth); });
             }
           }
         }
@@ -513,36 +611,85 @@ int runExperiment(int argc, char** argv) {
     for (DepthSensorType sensor_type : sensor_types) {
       const std::string sensor = toString(sensor_type);
       const std::string name = sensor_type == DepthSensorType::kKinect2 ? "3-3" : "3-2";
-      std::printf(
-          "\nTable %s: RMSE (mm) against views, %s: KinectFusion-style (Open3D RGB-D odometry + TSDF) | ours (A)\n",
-          name.c_str(), sensor.c_str());
-      md << "**Table " << name << "** (" << sensor
-         << "): RMSE (mm), KinFu = KinectFusion-style baseline (Open3D RGB-D odometry + TSDF, same masked frames), "
-            "ours = the pipeline without denoising / super-resolution (the thesis' A). \"Failed (x)\": tracking lost "
-            "on some frames (RMSE of what it built).\n\n| views |";
-      std::printf("%6s", "views");
-      for (const ExperimentObject& o : objects) {
-        std::printf(" | %26s", o.name.c_str());
-        md << " " << o.name << " KinFu | " << o.name << " ours |";
-      }
-      std::printf("\n");
-      md << "\n|---|";
-      for (size_t i = 0; i < objects.size(); ++i) md << "---|---|";
-      md << "\n";
-      for (auto it = views.rbegin(); it != views.rend(); ++it) {
-        std::printf("%6d", *it);
-        md << "| " << *it << " |";
+      // One views x objects table of `value(KinFu cell, ours cell)`, KinFu and ours side by side.
+      auto table = [&](const std::string& title, const std::string& kinfu_config, const std::string& ours_config,
+                       const std::function<std::string(const Cell&)>& value) {
+        std::printf("\n%s\n%6s", title.c_str(), "views");
+        md << title << "\n\n| views |";
         for (const ExperimentObject& o : objects) {
-          const Cell* k = cell(sensor, o.name, *it, "KinFu");
-          const Cell* a = cell(sensor, o.name, *it, "A");
-          const std::string kt = k ? cellText(*k) : "–", at = a ? cellText(*a) : "–";
-          std::printf(" | %14s %11s", kt.c_str(), at.c_str());
-          md << " " << kt << " | " << at << " |";
+          std::printf(" | %30s", o.name.c_str());
+          md << " " << o.name << " KinFu | " << o.name << " ours |";
         }
         std::printf("\n");
+        md << "\n|---|";
+        for (size_t i = 0; i < objects.size(); ++i) md << "---|---|";
         md << "\n";
+        for (auto it = views.rbegin(); it != views.rend(); ++it) {
+          std::printf("%6d", *it);
+          md << "| " << *it << " |";
+          for (const ExperimentObject& o : objects) {
+            const Cell* k = cell(sensor, o.name, *it, kinfu_config);
+            const Cell* a = cell(sensor, o.name, *it, ours_config);
+            const std::string kt = k ? value(*k) : "–", at = a ? value(*a) : "–";
+            std::printf(" | %16s %13s", kt.c_str(), at.c_str());
+            md << " " << kt << " | " << at << " |";
+          }
+          std::printf("\n");
+          md << "\n";
+        }
+        md << "\n";
+      };
+      char convergence_text[160];
+      std::snprintf(convergence_text, sizeof convergence_text,
+                    "every view in the model and no camera pose more than %.1f° off the ground truth",
+                    convergence.max_rotation_deg);
+      table("**Table " + name + "** (" + sensor +
+                "): RMSE (mm), KinFu = KinectFusion-style baseline (Open3D RGB-D odometry + TSDF), ours = the "
+                "pipeline without denoising / super-resolution (the thesis' A), both on the same frames with the "
+                "same (ground-truth) object masks. \"n.c. (x)\": did not converge (" +
+                convergence_text + "), x = RMSE of what it built.",
+            "KinFu", "A", cellText);
+      table("**Table " + name + " poses** (" + sensor +
+                "): camera rotation error against the ground truth, median / worst over the views (deg).",
+            "KinFu", "A",
+            [](const Cell& c) { return fmt(c.rotation_median_deg, "%.2f") + " / " + fmt(c.rotation_max_deg, "%.2f"); });
+      if (true_poses) {
+        table("**Table " + name + " at the true poses** (" + sensor +
+                  "): RMSE (mm) of each method's fusion alone: the same frames (ours: the same registered views) "
+                  "fused at the ground-truth poses.",
+              "KinFu_truth", "A_truth", [](const Cell& c) { return fmt(c.rmse_mm); });
       }
-      md << "\n";
+      // The issue's target: ours better than the baseline in every cell where the baseline converges.
+      int compared = 0, ours_better = 0, kinfu_failed = 0, ours_failed = 0;
+      std::string losses;
+      for (const ExperimentObject& o : objects) {
+        for (int n : views) {
+          const Cell* k = cell(sensor, o.name, n, "KinFu");
+          const Cell* a = cell(sensor, o.name, n, "A");
+          if (!k || !a) continue;
+          kinfu_failed += k->failed ? 1 : 0;
+          ours_failed += a->failed ? 1 : 0;
+          if (k->failed) continue;
+          ++compared;
+          if (!a->failed && a->rmse_mm < k->rmse_mm) {
+            ++ours_better;
+          } else {
+            losses += (losses.empty() ? "" : ", ") + o.name + " " + std::to_string(n);
+          }
+        }
+      }
+      const std::string line =
+          sensor + ": ours converged and better than the baseline in " + std::to_string(ours_better) + " of the " +
+          std::to_string(compared) + " cells where the baseline converges" +
+          (losses.empty() ? "" : " (not: " + losses + ")") + "; the baseline did not converge in " +
+          std::to_string(kinfu_failed) + " cells, ours in " + std::to_string(ours_failed) + ".";
+      std::printf("%s\n", line.c_str());
+      md << line << "\n\n";
+      out["comparison"][sensor] = {{"cells_baseline_converged", compared},
+                                   {"ours_better", ours_better},
+                                   {"baseline_not_converged", kinfu_failed},
+                                   {"ours_not_converged", ours_failed},
+                                   {"convergence", convergence_text}};
       if (!plots_dir.empty()) {
         std::vector<Series> series;
         for (size_t i = 0; i < objects.size(); ++i) {
@@ -674,7 +821,7 @@ int runExperiment(int argc, char** argv) {
         ModelBuilderParameters builder;
         builder.color.mode = mode;
         BuiltModel model;
-        const Cell c = runOurs(train, A, DepthSensorType::kKinect1, builder, nullptr, &model);
+        const Cell c = runOurs(train, A, DepthSensorType::kKinect1, builder, Truth{}, &model);
         double sum = 0, covered = 0;
         int k = 0;
         if (c.registered > 0) {
