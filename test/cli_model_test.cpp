@@ -126,7 +126,8 @@ TEST(CliEvaluate, AModelAgainstItsReferenceAndBadInput) {
 TEST(CliExperiment, WritesTheTablesAPlotAndJson) {
   const std::string dir = kinect3d_test::scratchDir("cli_experiment");
   const auto r = kinect3d_test::runCli(
-      "experiment --objects box --views 12 --sensor kinect1 --tables 3-2 --true-poses --converged-deg 0.001 --json " +
+      "experiment --objects box --views 12 --sensor kinect1 --tables 3-2 --true-poses --converged-deg 0.001 "
+      "--diverged-deg 1.5 --json " +
       dir + "/e.json --markdown " + dir + "/e.md --plots " + dir + "/plots");
   ASSERT_EQ(r.status, 0) << r.output;
   const std::string md = slurp(dir + "/e.md");
@@ -153,4 +154,11 @@ TEST(CliExperiment, WritesTheTablesAPlotAndJson) {
   EXPECT_LT(kinfu_truth["rmse_mm"].get<double>(), 1.5) << kinfu_truth.dump();
   EXPECT_TRUE(kinfu_truth["converged"].get<bool>()) << kinfu_truth.dump();
   EXPECT_NE(md.find("at the true poses"), std::string::npos) << md;
+  // The baseline's frame-to-frame tracking at 30 degree steps ends 2.2 degrees off, beyond --diverged-deg 1.5:
+  // diverged, reported without an RMSE; ours (worst well under 1.5 degrees) is evaluated.
+  const auto& kinfu = j["cells"]["kinect1"]["box"]["12"]["KinFu"];
+  EXPECT_GT(kinfu["rotation_max_deg"].get<double>(), 1.5) << kinfu.dump();
+  EXPECT_TRUE(kinfu["diverged"].get<bool>()) << kinfu.dump();
+  EXPECT_TRUE(kinfu["rmse_mm"].is_null()) << kinfu.dump();
+  EXPECT_FALSE(a["diverged"].get<bool>()) << a.dump();
 }

@@ -93,7 +93,8 @@ struct Cell {
   /// Camera pose error against the ground truth over the views in the model: rotation (deg), translation (mm).
   double rotation_median_deg = NAN, rotation_max_deg = NAN, translation_median_mm = NAN;
   double seconds = 0;
-  bool failed = false;  ///< Did not converge (see `converged`); the RMSE, if any, is of what was built.
+  bool failed = false;    ///< Did not converge (see `converged`); the RMSE, if any, is of what was built.
+  bool diverged = false;  ///< Worst pose beyond Convergence::diverged_rotation_deg: no RMSE.
   std::string note;
 };
 
@@ -104,6 +105,10 @@ struct Cell {
 /// converge" with its reason and, for reference, the RMSE of what it built.
 struct Convergence {
   double max_rotation_deg = 2.0;
+  /// A run whose worst pose is this far off has diverged: its mesh is not a model of the object, and its RMSE
+  /// is not computed (the thesis' "Failed"; nearest-neighbour queries from far-off points cost as much as a
+  /// linear scan each, minutes per model).
+  double diverged_rotation_deg = 20.0;
 };
 
 /// Median and worst rotation error and median translation error of `estimated` (view -> object) against
@@ -132,6 +137,8 @@ void judgePoses(const std::vector<Eigen::Matrix4d>& estimated, const std::vector
                   convergence.max_rotation_deg);
     cell.note += (cell.note.empty() ? "" : "; ") + std::string(note);
   }
+  cell.diverged = std::isfinite(cell.rotation_max_deg) && cell.rotation_max_deg > convergence.diverged_rotation_deg;
+  if (cell.diverged) cell.note += "; diverged, not evaluated";
 }
 
 nlohmann::json toJson(const Cell& c) {
@@ -150,6 +157,7 @@ nlohmann::json toJson(const Cell& c) {
           {"translation_median_mm", num(c.translation_median_mm)},
           {"seconds", c.seconds},
           {"converged", !c.failed},
+          {"diverged", c.diverged},
           {"failed", c.failed},
           {"note", c.note}};
 }
@@ -230,7 +238,7 @@ Cell runOurs(const std::vector<const RGBDFrame*>& frames, const Config& config, 
   if (truth.poses) judgePoses(poses, *truth.poses, in_model, truth.convergence, cell);
   BuiltModel model;
   ModelBuilder(builder).compute(inputs, model);
-  if (truth.reference) evaluateInto(*model.smoothed, *truth.reference, cell);
+  if (truth.reference && !cell.diverged) evaluateInto(*model.smoothed, *truth.reference, cell);
   cell.seconds = secondsSince(start);
   if (truth.true_pose_cell && truth.reference && !true_pose_inputs.empty()) {
     const auto fusion_start = std::chrono::steady_clock::now();
@@ -267,6 +275,7 @@ Cell runKinfu(const Scan& scan, const Convergence& convergence, bool at_truth = 
     cell.note = "tracking lost on " + std::to_string(r.lost) + " of " + std::to_string(cell.views - 1) + " frames";
   }
   judgePoses(r.poses, scan.truth, std::vector<bool>(r.poses.size(), true), convergence, cell);
+  if (cell.diverged) return cell;
   if (r.vertices.size() < 100) {
     cell.failed = true;
     cell.note += (cell.note.empty() ? "" : "; ") + std::string("empty TSDF mesh");
@@ -445,7 +454,10 @@ int runExperiment(int argc, char** argv) {
       "Tables 3-2 / 3-3: also fuse each method's frames at the ground-truth poses (its fusion error alone)")(
       "converged-deg", po::value(&convergence.max_rotation_deg)->default_value(convergence.max_rotation_deg),
       "Tables 3-2 / 3-3: a run converged when every view is in the model and no camera pose is off the truth by "
-      "more than this (deg)");
+      "more than this (deg)")(
+      "diverged-deg", po::value(&convergence.diverged_rotation_deg)->default_value(convergence.diverged_rotation_deg),
+      "Tables 3-2 / 3-3: a run whose worst camera pose is further off than this (deg) diverged; its RMSE is not "
+      "computed");
   po::positional_options_description pos;
   po::variables_map vm;
   if (!parseOptions(argc, argv,
