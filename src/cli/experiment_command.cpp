@@ -359,8 +359,9 @@ void writePlot(const std::string& path, const std::string& title, const std::vec
   for (const Series& s : series)
     for (double y : s.y)
       if (std::isfinite(y)) ymax = std::max(ymax, y);
-  if (!(ymax > 0) || xs.empty()) return;
-  ymax *= 1.1;
+  if (xs.empty()) return;
+  // No point to draw (e.g. no run converged): the axes alone, so the plot still says so.
+  ymax = ymax > 0 ? 1.1 * ymax : 1.0;
   const double xmin = xs.front(), xmax = std::max<double>(xs.back(), xs.front() + 1);
   auto px = [&](double x) { return left + (x - xmin) / (xmax - xmin) * (width - left - right); };
   auto py = [&](double y) { return height - bottom - y / ymax * (height - top - bottom); };
