@@ -39,8 +39,9 @@ class DenoiseNode : public kinect3d::ros_stage::Stage {
     pnh_.param<std::string>("depth_encoding", depth_encoding_, "32FC1");
     params_ = p;
 
-    sub_ = nh_.subscribe("segmented", kinect3d::ros_conversions::kViewQueueSize, &DenoiseNode::onView, this);
     pub_ = nh_.advertise<kinect3d::RGBDView>("denoised", kinect3d::ros_conversions::kViewQueueSize);
+    kinect3d::ros_stage::waitForSubscribers(pub_, 2.0);  // respawned mid-scan: see ros/stage.h
+    sub_ = nh_.subscribe("segmented", kinect3d::ros_conversions::kViewQueueSize, &DenoiseNode::onView, this);
     depth_pub_ = nh_.advertise<sensor_msgs::Image>("denoise/depth", 2);
     edges_pub_ = nh_.advertise<sensor_msgs::Image>("denoise/edges", 2);
     ROS_INFO_STREAM("denoise: " << sub_.getTopic() << " -> " << pub_.getTopic() << " (debug " << depth_pub_.getTopic()

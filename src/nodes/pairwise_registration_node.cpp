@@ -96,10 +96,13 @@ class PairwiseRegistrationNode : public kinect3d::ros_stage::Stage {
     registration_ = std::make_unique<kinect3d::IncrementalRegistration>(p);
     recoverScan();
 
-    sub_ =
-        nh_.subscribe(input_topic_, kinect3d::ros_conversions::kViewQueueSize, &PairwiseRegistrationNode::onView, this);
     views_pub_ =
         nh_.advertise<kinect3d::RegisteredView>("registration/views", kinect3d::ros_conversions::kViewQueueSize);
+    // Respawned mid-scan: global_alignment, modeling and any checker must hear the next view, so they
+    // connect before views come in.
+    kinect3d::ros_stage::waitForSubscribers(views_pub_, 2.0);
+    sub_ =
+        nh_.subscribe(input_topic_, kinect3d::ros_conversions::kViewQueueSize, &PairwiseRegistrationNode::onView, this);
     model_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("registration/model_cloud", 1, true);
     view_cloud_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("registration/view_cloud", 1, true);
     reset_srv_ = nh_.advertiseService("registration/reset", &PairwiseRegistrationNode::onReset, this);

@@ -44,8 +44,9 @@ class SegmentationNode : public kinect3d::ros_stage::Stage {
     }
     segmenter_.setParameters(p);
 
-    sub_ = nh_.subscribe("views", kinect3d::ros_conversions::kViewQueueSize, &SegmentationNode::onView, this);
     pub_ = nh_.advertise<kinect3d::RGBDView>("segmented", kinect3d::ros_conversions::kViewQueueSize);
+    kinect3d::ros_stage::waitForSubscribers(pub_, 2.0);  // respawned mid-scan: see ros/stage.h
+    sub_ = nh_.subscribe("views", kinect3d::ros_conversions::kViewQueueSize, &SegmentationNode::onView, this);
     mask_pub_ = nh_.advertise<sensor_msgs::Image>("segmentation/mask", 2);
     overlay_pub_ = nh_.advertise<sensor_msgs::Image>("segmentation/overlay", 2);
     ROS_INFO_STREAM("segmentation: " << sub_.getTopic() << " -> " << pub_.getTopic() << " (debug "

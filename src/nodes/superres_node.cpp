@@ -39,8 +39,9 @@ class SuperresNode : public kinect3d::ros_stage::Stage {
     pnh_.param<std::string>("depth_encoding", depth_encoding_, "32FC1");
     params_ = p;
 
-    sub_ = nh_.subscribe("denoised", kinect3d::ros_conversions::kViewQueueSize, &SuperresNode::onView, this);
     pub_ = nh_.advertise<kinect3d::RGBDView>("superres", kinect3d::ros_conversions::kViewQueueSize);
+    kinect3d::ros_stage::waitForSubscribers(pub_, 2.0);  // respawned mid-scan: see ros/stage.h
+    sub_ = nh_.subscribe("denoised", kinect3d::ros_conversions::kViewQueueSize, &SuperresNode::onView, this);
     depth_pub_ = nh_.advertise<sensor_msgs::Image>("superres/depth", 2);
     ROS_INFO_STREAM("superres: " << sub_.getTopic() << " -> " << pub_.getTopic() << " (debug " << depth_pub_.getTopic()
                                  << "); method " << method << log.str() << ", depth_encoding " << depth_encoding_);

@@ -19,6 +19,7 @@
 
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <nodelet/nodelet.h>
+#include <ros/master.h>
 #include <ros/ros.h>
 
 #include "kinect3d_capture/error.h"
@@ -88,6 +89,30 @@ class StageNodelet : public nodelet::Nodelet {
   }
   std::unique_ptr<S> stage_;
 };
+
+/// Waits (at most `timeout` s of wall time) until every node the master lists as a subscriber of `pub`'s
+/// topic is connected to it. A stage restarted mid-scan (respawn) is otherwise fed its first view before
+/// the stages downstream have connected to its new publisher, and roscpp drops a message published
+/// before a subscriber connects: the view would reach some stages and not others. At first launch the
+/// master lists no subscribers yet, so this returns at once. A node in a manager counts as one subscriber
+/// however many of its nodelets subscribe; a stale registration of a dead node costs the timeout.
+inline void waitForSubscribers(const ros::Publisher& pub, double timeout) {
+  XmlRpc::XmlRpcValue args, result, payload;
+  args[0] = ros::this_node::getName();
+  if (!ros::master::execute("getSystemState", args, result, payload, false) || payload.size() < 2) return;
+  int listed = 0;
+  XmlRpc::XmlRpcValue& subscribers = payload[1];
+  for (int i = 0; i < subscribers.size(); ++i) {
+    if (static_cast<std::string>(subscribers[i][0]) == pub.getTopic()) listed = subscribers[i][1].size();
+  }
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(timeout);
+  while (ros::ok() && static_cast<int>(pub.getNumSubscribers()) < listed && ros::WallTime::now() < deadline)
+    ros::WallDuration(0.01).sleep();
+  if (static_cast<int>(pub.getNumSubscribers()) < listed)
+    ROS_WARN_STREAM(ros::this_node::getName()
+                    << ": " << pub.getNumSubscribers() << " of the " << listed << " subscribers of " << pub.getTopic()
+                    << " connected in " << timeout << " s; a view published now may not reach the others");
+}
 
 }  // namespace kinect3d::ros_stage
 
