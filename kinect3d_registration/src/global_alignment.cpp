@@ -513,7 +513,8 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
   };
 
   std::vector<PoseGraphEdge> edges;
-  std::map<std::pair<int, int>, MultiViewPair> edge_pairs;  // (source, target) -> the pair, for the refinement
+  // (source, target) -> the pair with its SIFT pairs, kept only when the refinement will use it.
+  std::map<std::pair<int, int>, MultiViewPair> edge_pairs;
   std::set<std::pair<int, int>> joined;
   int rejected_pairs = 0;
   std::string first_rejection;
@@ -549,7 +550,7 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
       }
       outcomes[k].edge.loop = loop;
       edges.push_back(outcomes[k].edge);
-      edge_pairs[{outcomes[k].edge.source, outcomes[k].edge.target}] = outcomes[k].pair;
+      if (G.refine_views) edge_pairs[{outcomes[k].edge.source, outcomes[k].edge.target}] = outcomes[k].pair;
       ++added;
     }
     return added;
@@ -823,7 +824,7 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
     for (const PairOutcome& o : second[k]) {
       if (o.ok) {
         edges.push_back(o.edge);
-        edge_pairs[{o.edge.source, o.edge.target}] = o.pair;
+        if (G.refine_views) edge_pairs[{o.edge.source, o.edge.target}] = o.pair;
         joined_graph = true;
       } else {
         why = o.why;
