@@ -14,6 +14,34 @@ constexpr double kDeg = 180.0 / M_PI;
 
 double rotationAngle(const Eigen::Matrix3d& r) { return Eigen::AngleAxisd(r).angle(); }
 
+// Eq. T2: the axis direction is the least eigenvector of sum (R_i - I)^T (R_i - I) over the transforms
+// kept (`keep` empty = all); unsigned.
+Eigen::Vector3d axisDirection(const std::vector<Eigen::Matrix4d>& transforms, const std::vector<char>& keep) {
+  Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < transforms.size(); ++i) {
+    if (!keep.empty() && !keep[i]) continue;
+    const Eigen::Matrix3d d = transforms[i].topLeftCorner<3, 3>() - Eigen::Matrix3d::Identity();
+    m += d.transpose() * d;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(m);
+  return eig.eigenvectors().col(0).normalized();
+}
+
+// Eq. T3: a point of the axis `a`, least squares over (I - A(angle_i)) p = t_i for the transforms kept,
+// with the gauge row a.p = a.c.
+Eigen::Vector3d axisPoint(const std::vector<Eigen::Matrix4d>& transforms, const std::vector<double>& angles,
+                          const std::vector<char>& keep, const Eigen::Vector3d& a, const Eigen::Vector3d& centre) {
+  Eigen::Matrix3d ata = a * a.transpose();
+  Eigen::Vector3d atb = a * a.dot(centre);
+  for (size_t i = 0; i < transforms.size(); ++i) {
+    if (!keep.empty() && !keep[i]) continue;
+    const Eigen::Matrix3d d = Eigen::Matrix3d::Identity() - Eigen::AngleAxisd(angles[i], a).toRotationMatrix();
+    ata += d.transpose() * d;
+    atb += d.transpose() * transforms[i].topRightCorner<3, 1>();
+  }
+  return ata.ldlt().solve(atb);
+}
+
 }  // namespace
 
 Eigen::Matrix4d turntablePose(const TurntableAxis& axis, double angle) {
@@ -45,22 +73,15 @@ void TurntableFitter::compute(const std::vector<Eigen::Matrix4d>& poses, const E
     fit.reason = why.str();
     return;
   }
-  // Eq. T2.
-  Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
   double largest_turn = 0.0;
-  for (const Eigen::Matrix4d& t : poses) {
-    const Eigen::Matrix3d d = t.topLeftCorner<3, 3>() - Eigen::Matrix3d::Identity();
-    m += d.transpose() * d;
-    largest_turn = std::max(largest_turn, rotationAngle(t.topLeftCorner<3, 3>()));
-  }
+  for (const Eigen::Matrix4d& t : poses) largest_turn = std::max(largest_turn, rotationAngle(t.topLeftCorner<3, 3>()));
   if (largest_turn * kDeg < p.min_turn_deg) {
     why << "the poses turn by " << largest_turn * kDeg << " deg at most (at least " << p.min_turn_deg
         << " are needed for a turntable axis)";
     fit.reason = why.str();
     return;
   }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(m);
-  Eigen::Vector3d a = eig.eigenvectors().col(0).normalized();
+  Eigen::Vector3d a = axisDirection(poses, {});  // Eq. T2
 
   // Angles, unwrapped along the scan; the axis signed so that the scan turns positively about it.
   auto anglesAbout = [&](const Eigen::Vector3d& dir) {
@@ -80,17 +101,8 @@ void TurntableFitter::compute(const std::vector<Eigen::Matrix4d>& poses, const E
     angles = anglesAbout(a);
   }
 
-  // Eq. T3 with the gauge row a.p = a.c.
-  Eigen::Matrix3d ata = a * a.transpose();
-  Eigen::Vector3d atb = a * a.dot(centre);
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Matrix3d r = Eigen::AngleAxisd(angles[i], a).toRotationMatrix();
-    const Eigen::Matrix3d d = Eigen::Matrix3d::Identity() - r;
-    ata += d.transpose() * d;
-    atb += d.transpose() * poses[i].topRightCorner<3, 1>();
-  }
   fit.axis.direction = a;
-  fit.axis.point = ata.ldlt().solve(atb);
+  fit.axis.point = axisPoint(poses, angles, {}, a, centre);  // Eq. T3
   fit.angles = angles;
   fit.valid = true;
 
@@ -120,27 +132,12 @@ void TurntableFitter::compute(const std::vector<Eigen::Matrix4d>& poses, const E
     TurntableAxis line;
     std::vector<double> rot(m), trans(m);
     for (int round = 0; round < 5; ++round) {
-      Eigen::Matrix3d ms = Eigen::Matrix3d::Zero();
-      for (int k = 0; k < m; ++k) {
-        if (!inlier[k]) continue;
-        const Eigen::Matrix3d d = step[k].topLeftCorner<3, 3>() - Eigen::Matrix3d::Identity();
-        ms += d.transpose() * d;
-      }
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(ms);
-      Eigen::Vector3d as = es.eigenvectors().col(0).normalized();
+      Eigen::Vector3d as = axisDirection(step, inlier);
       if (as.dot(a) < 0) as = -as;  // signed as the poses' axis
-      Eigen::Matrix3d sa = as * as.transpose();
-      Eigen::Vector3d sb = as * as.dot(centre);
       std::vector<double> phi(m);
-      for (int k = 0; k < m; ++k) {
-        phi[k] = twistAngle(step[k], as);
-        if (!inlier[k]) continue;
-        const Eigen::Matrix3d d = Eigen::Matrix3d::Identity() - Eigen::AngleAxisd(phi[k], as).toRotationMatrix();
-        sa += d.transpose() * d;
-        sb += d.transpose() * step[k].topRightCorner<3, 1>();
-      }
+      for (int k = 0; k < m; ++k) phi[k] = twistAngle(step[k], as);
       line.direction = as;
-      line.point = sa.ldlt().solve(sb);
+      line.point = axisPoint(step, phi, inlier, as, centre);
       std::vector<char> next(m, 0);
       int count = 0;
       for (int k = 0; k < m; ++k) {
