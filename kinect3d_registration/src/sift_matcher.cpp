@@ -11,6 +11,9 @@
 namespace kinect3d {
 
 namespace {
+/// Offset (pixels, x and y) of OpenCV SIFT's reported keypoints from their true position (see extract).
+constexpr float kSiftDoubledOctaveOffsetPx = 0.25f;
+
 /// Features built by hand (tests, moved keypoints) may come without incidence: facing the camera.
 double incidenceOf(const SiftFeatures& features, size_t i) {
   return i < features.incidence.size() ? features.incidence[i] : 1.0;
@@ -78,6 +81,14 @@ void SiftFeatureMatcher::extract(const RGBDFrame& frame, SiftFeatures& features)
     cv::resize(detection_mask, detection_mask, gray.size(), 0, 0, cv::INTER_NEAREST);
   }
   sift_->detectAndCompute(gray, detection_mask, keypoints, descriptors);
+  // OpenCV's SIFT (4.6; opencv/opencv#23123, open) builds its first octave on the image doubled with
+  // INTER_LINEAR, whose pixel x' samples the input at x'/2 - 0.25 (pixel-centre convention), and then
+  // reports x'/2: every keypoint is +0.25 px off in x and y. A constant image offset cancels in 2D
+  // matching but not here, where keypoints are back-projected at their depth: at 0.7 m it moves each
+  // 3D point ~0.3 mm sideways, differently in views that see the surface at different slants, and biased
+  // every turntable pair (measured: ideal 45-view bunny, mean pair bias in y -0.011 -> +0.003 mm, error
+  // at the half-turn 0.96 -> 0.77 mm). Corrected in the detection image's pixels, before the mapping back.
+  for (cv::KeyPoint& kp : keypoints) kp.pt -= cv::Point2f(kSiftDoubledOctaveOffsetPx, kSiftDoubledOctaveOffsetPx);
   if (upscale > 1.0) {
     for (cv::KeyPoint& kp : keypoints) {
       // Pixel-centre convention of CameraIntrinsics::scaled: u = (u' + 0.5) / s - 0.5.

@@ -1,10 +1,13 @@
 #include "kinect3d_registration/sift_matcher.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
+#include <opencv2/imgproc.hpp>
 
 #include "synthetic_turntable.h"
 
@@ -182,4 +185,89 @@ TEST(SiftFeatureMatcher, SmallObjectImageIsEnlargedForDetectionAndKeypointsMapBa
     EXPECT_EQ(a.mask.at<uint8_t>(v, u), 255);
     EXPECT_NEAR(enlarged_features.points[i].z(), a.depth.at<float>(v, u), 0.02);
   }
+}
+
+namespace {
+
+/// A grey view of a flat face at 0.8 m with dark Gaussian blobs (sigma 2.5 px) whose centres sit at
+/// known sub-pixel positions (pixel centres at integer coordinates, as CameraIntrinsics::backProject).
+RGBDFrame blobView(const std::vector<cv::Point2d>& centres) {
+  RGBDFrame frame;
+  frame.intrinsics = CameraIntrinsics::kinect1();
+  frame.depth = cv::Mat(480, 640, CV_32FC1, cv::Scalar(0.8f));
+  frame.mask = cv::Mat(480, 640, CV_8UC1, cv::Scalar(255));
+  cv::Mat grey(480, 640, CV_64FC1, cv::Scalar(170.0));
+  constexpr double sigma = 2.5;
+  for (const cv::Point2d& c : centres)
+    for (int v = std::max(0, static_cast<int>(c.y) - 12); v <= std::min(479, static_cast<int>(c.y) + 12); ++v)
+      for (int u = std::max(0, static_cast<int>(c.x) - 12); u <= std::min(639, static_cast<int>(c.x) + 12); ++u)
+        grey.at<double>(v, u) -=
+            140.0 * std::exp(-((u - c.x) * (u - c.x) + (v - c.y) * (v - c.y)) / (2 * sigma * sigma));
+  cv::Mat grey8;
+  grey.convertTo(grey8, CV_8UC1);
+  cv::cvtColor(grey8, frame.rgb, cv::COLOR_GRAY2RGB);
+  return frame;
+}
+
+/// Mean offset (x, y) of the keypoint nearest to each blob centre, over the blobs found within 1 px.
+cv::Point2d meanKeypointOffset(const SiftFeatures& f, const std::vector<cv::Point2d>& centres, int& found) {
+  cv::Point2d sum(0, 0);
+  found = 0;
+  for (const cv::Point2d& c : centres) {
+    double best = 1.0;
+    cv::Point2d offset;
+    for (const cv::KeyPoint& kp : f.keypoints) {
+      const cv::Point2d d(kp.pt.x - c.x, kp.pt.y - c.y);
+      if (std::hypot(d.x, d.y) < best) {
+        best = std::hypot(d.x, d.y);
+        offset = d;
+      }
+    }
+    if (best < 1.0) {
+      sum += offset;
+      ++found;
+    }
+  }
+  return found ? sum / found : sum;
+}
+
+}  // namespace
+
+TEST(SiftFeatureMatcher, KeypointsSitAtTheBlobCentresToAFewHundredthsOfAPixel) {
+  // OpenCV 4.6's SIFT reports keypoints +0.25 px off in x and y (opencv/opencv#23123); extract()
+  // corrects that. 25 blobs at sub-pixel offsets 0, 0.2, ..., 0.8 in x and y, so that the quadratic
+  // interpolation's own error averages out and the mean shows the bias (measured: -0.002 px corrected,
+  // +0.248 px uncorrected; on the 1.7x enlarged small object -0.003 and +0.130 px).
+  std::vector<cv::Point2d> centres;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j) centres.emplace_back(160.0 + 70 * i + 0.2 * j, 100.0 + 60 * j + 0.2 * i);
+  const RGBDFrame frame = blobView(centres);
+  SiftMatcherParameters p;
+  p.min_object_size_px = 0.0;
+  SiftFeatures f;
+  SiftFeatureMatcher(p).extract(frame, f);
+  int found = 0;
+  const cv::Point2d mean = meanKeypointOffset(f, centres, found);
+  ASSERT_GE(found, 20);
+  EXPECT_NEAR(mean.x, 0.0, 0.05);
+  EXPECT_NEAR(mean.y, 0.0, 0.05);
+  // The 3D points are back-projected from the corrected pixels.
+  for (size_t i = 0; i < f.size(); ++i) {
+    const Eigen::Vector3f expected = frame.intrinsics.backProject(f.keypoints[i].pt.x, f.keypoints[i].pt.y, 0.8f);
+    EXPECT_LT((f.points[i] - expected).norm(), 1e-5f);
+  }
+
+  // A small object (mask 70x70 pixels) is detected on an enlarged image: the correction applies in that
+  // image's pixels, before the keypoints are mapped back, and leaves no bias either.
+  std::vector<cv::Point2d> small;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) small.emplace_back(300.0 + 20 * i + 0.3 * j, 220.0 + 20 * j + 0.3 * i);
+  RGBDFrame small_frame = blobView(small);
+  small_frame.mask.setTo(0);
+  small_frame.mask(cv::Rect(285, 205, 70, 70)).setTo(255);
+  SiftFeatureMatcher().extract(small_frame, f);  // default: min_object_size_px 120 > 70, enlarged 1.7x
+  const cv::Point2d small_mean = meanKeypointOffset(f, small, found);
+  ASSERT_GE(found, 7);
+  EXPECT_NEAR(small_mean.x, 0.0, 0.05);
+  EXPECT_NEAR(small_mean.y, 0.0, 0.05);
 }
