@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numeric>
 #include <unordered_map>
 
 #include <pcl/common/transforms.h>
@@ -153,7 +154,8 @@ std::string toString(MesherMethod method) {
   return method == MesherMethod::kGp3 ? "gp3" : method == MesherMethod::kPoisson ? "poisson" : "tsdf";
 }
 
-void ModelBuilder::compute(const std::vector<ModelViewInput>& inputs, BuiltModel& model) const {
+void ModelBuilder::compute(const std::vector<ModelViewInput>& inputs, BuiltModel& model,
+                           const std::function<void(ViewCloud::ConstPtr)>& points_ready) const {
   const ModelBuilderParameters& P = parameters_;
   model = BuiltModel();
   if (P.mesher == MesherMethod::kTsdf && P.fusion != FusionMethod::kTsdf)
@@ -325,9 +327,29 @@ void ModelBuilder::compute(const std::vector<ModelViewInput>& inputs, BuiltModel
         mls.setIndices(sample);
       }
       mls.process(*model.smoothed);
+      const pcl::PointIndicesPtr from = mls.getCorrespondingIndices();
+      // PCL's threads append their fits in the order they finish (schedule(dynamic) and one list per thread,
+      // concatenated), so with two threads the points come out in an order that changes from run to run, and
+      // GP3, which grows its mesh in point order, gave a different mesh each time (bunny 45 views: 772-778
+      // boundary edges). Each fitted point is one fused point's projection: put them back in the fused order,
+      // the one-thread order, whatever the threads did.
+      {
+        std::vector<size_t> order(model.smoothed->size());
+        std::iota(order.begin(), order.end(), 0);
+        std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return from->indices[a] < from->indices[b]; });
+        ViewCloud sorted;
+        sorted.resize(order.size());
+        pcl::Indices sorted_from(order.size());
+        for (size_t i = 0; i < order.size(); ++i) {
+          sorted[i] = (*model.smoothed)[order[i]];
+          sorted_from[i] = from->indices[order[i]];
+        }
+        sorted.header = model.smoothed->header;
+        model.smoothed->swap(sorted);
+        from->indices.swap(sorted_from);
+      }
       // MLS normals have an arbitrary sign: orient them like the fused normal of the point each was projected
       // from (towards the cameras); MLS says which one that is, no search needed.
-      const pcl::PointIndicesPtr from = mls.getCorrespondingIndices();
       for (size_t i = 0; i < model.smoothed->size(); ++i) {
         ViewPoint& p = (*model.smoothed)[i];
         const ViewPoint& q = (*cleaned)[from->indices[i]];
@@ -341,6 +363,8 @@ void ModelBuilder::compute(const std::vector<ModelViewInput>& inputs, BuiltModel
     for (ViewPoint& p : model.smoothed->points) p.curvature = 0;
     model.milliseconds["mls"] = millisecondsSince(start);
   }
+
+  if (points_ready) points_ready(model.smoothed);
 
   // 3. Meshing.
   start = std::chrono::steady_clock::now();

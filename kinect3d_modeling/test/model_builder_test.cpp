@@ -213,6 +213,43 @@ TEST(ModelBuilder, MlsSampleFitsOncePerCellAsWellAsAtEveryPoint) {
   EXPECT_GT(sampled.triangles(), 1500u);
 }
 
+// Threads do not change the model: PCL's MLS threads hand their fits back in the order they finish, and GP3
+// meshes in point order, so the points are put back in the fused order. Two threads, several times, give the
+// points and triangles of one thread. points_ready sees the final points once, before the mesh is made.
+TEST(ModelBuilder, TwoThreadsGiveTheModelOfOneThread) {
+  const auto views = sphereViews(0.04);
+  ModelBuilderParameters p;
+  p.fusion_voxel = 0.001f;
+  p.threads = 1;
+  BuiltModel one;
+  ModelBuilder(p).compute(views, one);
+  ASSERT_GT(one.smoothed->size(), 3000u);  // several of MLS's 1000-point chunks
+  p.threads = 2;
+  for (int run = 0; run < 3; ++run) {
+    BuiltModel two;
+    int calls = 0;
+    size_t triangles_then = 1;
+    ViewCloud::ConstPtr seen;
+    ModelBuilder(p).compute(views, two, [&](ViewCloud::ConstPtr points) {
+      ++calls;
+      seen = points;
+      triangles_then = two.mesh.polygons.size();
+    });
+    EXPECT_EQ(calls, 1);
+    EXPECT_EQ(seen, ViewCloud::ConstPtr(two.smoothed));
+    EXPECT_EQ(triangles_then, 0u) << "points_ready came after the meshing";
+    ASSERT_EQ(two.smoothed->size(), one.smoothed->size());
+    for (size_t i = 0; i < one.smoothed->size(); ++i) {
+      ASSERT_EQ((*two.smoothed)[i].getVector3fMap(), (*one.smoothed)[i].getVector3fMap()) << "point " << i;
+      ASSERT_EQ((*two.smoothed)[i].getNormalVector3fMap(), (*one.smoothed)[i].getNormalVector3fMap()) << i;
+    }
+    ASSERT_EQ(two.mesh.polygons.size(), one.mesh.polygons.size());
+    for (size_t t = 0; t < one.mesh.polygons.size(); ++t)
+      ASSERT_EQ(two.mesh.polygons[t].vertices, one.mesh.polygons[t].vertices) << "triangle " << t;
+    EXPECT_EQ(two.mesh.cloud.data, one.mesh.cloud.data);
+  }
+}
+
 TEST(ModelBuilder, NoPointsIsAClearError) {
   std::vector<ModelViewInput> views(1);
   views[0].cloud = pcl::make_shared<ViewCloud>();

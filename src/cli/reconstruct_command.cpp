@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <iostream>
 #include <map>
 #include <mutex>
@@ -170,7 +171,7 @@ int runReconstruct(int argc, char** argv) {
       max_views > 0 ? std::min(max_views, (source->size() + every - 1) / every) : (source->size() + every - 1) / every;
   ProgressBar progress(planned, "views");
   std::map<std::string, double> stage_ms;
-  // The next view is read, segmented and denoised on a second thread while this one registers
+  // The next views are read, segmented and denoised on two more threads while this one registers
   // (ReconstructionPipeline::addViews); what the reading thread learns about each view waits in `read`.
   struct ReadView {
     size_t frame = 0;
@@ -348,7 +349,39 @@ int runReconstruct(int argc, char** argv) {
     BuiltModel model;
     std::printf("building the model (fusion, MLS, meshing, colour) ...\n");
     std::fflush(stdout);
-    ModelBuilder(builder).compute(model_views, model);
+    if (reference.empty()) {
+      if (const auto* views = dynamic_cast<const ViewsFolder*>(source.get())) reference = views->referencePath();
+    }
+    // The evaluation against the reference reads only the model's points: it runs on a thread of its own from
+    // the moment they are final, beside the meshing (GP3 grows its mesh on one core), and is printed after
+    // the model as before. Its figures do not depend on the threads (ModelEvaluator sums in a fixed order).
+    struct Evaluation {
+      TriangleMesh reference;
+      ModelEvaluation e;
+      std::optional<PlaneFlatness> planes;
+      std::unique_ptr<NearestNeighbourSearch> samples;  ///< dense reference samples, for the holes' fan centres
+      double milliseconds = 0;
+    };
+    std::future<Evaluation> evaluation;
+    ModelBuilder(builder).compute(model_views, model, [&](ViewCloud::ConstPtr points) {
+      if (reference.empty()) return;
+      evaluation = std::async(std::launch::async, [points, &reference, planes] {
+        const auto evaluation_start = std::chrono::steady_clock::now();
+        Evaluation ev;
+        ev.reference = loadMesh(reference);
+        ModelEvaluator().compute(*points, ev.reference, ev.e);
+        ViewCloud samples;
+        for (const Eigen::Vector3f& x : sampleMeshSurface(ev.reference, 1e7, 1)) {
+          ViewPoint p;
+          p.getVector3fMap() = x;
+          samples.push_back(p);
+        }
+        ev.samples = std::make_unique<NearestNeighbourSearch>(samples);
+        if (planes) ev.planes = planeFlatness(*points, ev.reference);
+        ev.milliseconds = millisecondsSince(evaluation_start);
+        return ev;
+      });
+    });
     for (const auto& [step, ms] : model.milliseconds) stage_ms[step] = ms;
     auto write_start = std::chrono::steady_clock::now();
     std::vector<std::string> wanted = {"cloud_ply"};
@@ -421,14 +454,11 @@ int runReconstruct(int argc, char** argv) {
           "holes closed: %zu, the largest of %zu edges, the widest %.1f mm across; %zu left open (the rim's normals "
           "along the fan: an opening, not a hole in the surface)\n",
           closed, largest_hole, 1000.0 * widest_hole, model.holes.size() - closed);
-    if (reference.empty()) {
-      if (const auto* views = dynamic_cast<const ViewsFolder*>(source.get())) reference = views->referencePath();
-    }
-    if (!reference.empty()) {
-      const auto evaluation_start = std::chrono::steady_clock::now();
-      ModelEvaluation e;
-      const TriangleMesh reference_mesh = loadMesh(reference);
-      ModelEvaluator().compute(*model.smoothed, reference_mesh, e);
+    if (evaluation.valid()) {
+      const auto wait_start = std::chrono::steady_clock::now();
+      const Evaluation ev = evaluation.get();
+      stage_ms["evaluation_wait"] = millisecondsSince(wait_start);
+      const ModelEvaluation& e = ev.e;
       std::printf("against %s: RMSE %.3f mm (eq. 3.7), median %.3f mm, 95%% %.3f mm, completeness %.1f %%\n",
                   reference.c_str(), e.rmse_mm, e.median_mm, e.p95_mm, 100.0 * e.completeness);
       report["evaluation"] = {{"reference", reference},   {"rmse_mm", e.rmse_mm}, {"mean_mm", e.mean_mm},
@@ -436,13 +466,7 @@ int runReconstruct(int argc, char** argv) {
       // The closed holes' fan centres against the reference: a fan that bridges a real gap or concavity has
       // its centre off the surface (a hole in a smooth surface has it within its sag, r^2 / 2R).
       if (!model.holes.empty()) {
-        ViewCloud samples;
-        for (const Eigen::Vector3f& x : sampleMeshSurface(reference_mesh, 1e7, 1)) {
-          ViewPoint p;
-          p.getVector3fMap() = x;
-          samples.push_back(p);
-        }
-        const NearestNeighbourSearch search(samples);
+        const NearestNeighbourSearch& search = *ev.samples;
         std::vector<double> off;
         for (size_t i = 0; i < model.holes.size(); ++i) {
           int index = -1;
@@ -460,8 +484,8 @@ int runReconstruct(int argc, char** argv) {
               {"median_mm", off[off.size() / 2]}, {"p95_mm", p95}, {"max_mm", off.back()}};
         }
       }
-      if (planes) {
-        const PlaneFlatness flat = planeFlatness(*model.smoothed, reference_mesh);
+      if (ev.planes) {
+        const PlaneFlatness& flat = *ev.planes;
         nlohmann::json faces = nlohmann::json::array();
         std::string per_face;
         for (const FaceFlatness& f : flat.faces) {
@@ -485,7 +509,7 @@ int runReconstruct(int argc, char** argv) {
              std::isfinite(flat.rms_to_reference_mm) ? nlohmann::json(flat.rms_to_reference_mm) : nlohmann::json()},
             {"model_points", flat.model_points}};
       }
-      stage_ms["evaluation"] = millisecondsSince(evaluation_start);
+      stage_ms["evaluation"] = ev.milliseconds;  // its own wall time, beside the meshing
     }
     for (const auto& p : written) std::printf("wrote %s\n", p.c_str());
   } else {

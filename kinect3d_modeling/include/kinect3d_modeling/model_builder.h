@@ -16,6 +16,7 @@
 // depth (f of the sensor grid, not of a super-resolved one), so they follow the data's sampling.
 // Every mesh is cleaned (no NaN vertex, no degenerate or duplicate triangle), consistently oriented and
 // every vertex coloured.
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -122,7 +123,13 @@ class ModelBuilder {
 
   /// Fuses the views, smooths and meshes. Throws InputError when no view has points, or the tsdf fusion or
   /// mesher is asked for views without frames.
-  void compute(const std::vector<ModelViewInput>& views, BuiltModel& model) const;
+  /// `points_ready`, when given, is called on this thread as soon as the model's points are final
+  /// (BuiltModel::smoothed, before meshing and colour, which only read them): a caller may hand the pointer
+  /// to another thread and measure or write the points while the mesh is being made (meshing is GP3's
+  /// sequential greedy growth, one core; `kinect3d reconstruct` evaluates the points on the other). Nothing
+  /// compute() does depends on what the callback does.
+  void compute(const std::vector<ModelViewInput>& views, BuiltModel& model,
+               const std::function<void(ViewCloud::ConstPtr)>& points_ready = nullptr) const;
 
  private:
   ModelBuilderParameters parameters_;
