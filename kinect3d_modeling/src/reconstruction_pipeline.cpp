@@ -5,6 +5,7 @@
 #include <condition_variable>
 #include <deque>
 #include <exception>
+#include <map>
 #include <mutex>
 #include <thread>
 
@@ -68,6 +69,12 @@ ReconstructionPipeline::ReconstructionPipeline(const ReconstructionPipelineParam
       registration_(parameters.registration) {}
 
 void ReconstructionPipeline::prepare(const RGBDFrame& input, PreparedView& prepared) const {
+  prepareWith(segmenter_, denoiser_, superres_, input, prepared);
+}
+
+void ReconstructionPipeline::prepareWith(const GreenScreenSegmenter& segmenter, const DepthDenoiser& denoiser,
+                                         const DepthSuperResolution& superres, const RGBDFrame& input,
+                                         PreparedView& prepared) const {
   prepared = PreparedView();
   ViewOutcome& outcome = prepared.outcome;
   outcome.view_id = input.view_id;
@@ -81,7 +88,7 @@ void ReconstructionPipeline::prepare(const RGBDFrame& input, PreparedView& prepa
     if (segment) {
       auto start = std::chrono::steady_clock::now();
       RGBDFrame segmented;
-      const SegmentationResult result = segmenter_.compute(frame, segmented);
+      const SegmentationResult result = segmenter.compute(frame, segmented);
       outcome.milliseconds["segmentation"] = millisecondsSince(start);
       if (!result.ok()) {
         // Registering the whole scene (screen and turntable included) would give a wrong model; keep the
@@ -96,7 +103,7 @@ void ReconstructionPipeline::prepare(const RGBDFrame& input, PreparedView& prepa
     if (parameters_.denoiser.method != DenoiseMethod::kNone) {
       auto start = std::chrono::steady_clock::now();
       RGBDFrame denoised;
-      denoiser_.compute(frame, denoised);
+      denoiser.compute(frame, denoised);
       frame = std::move(denoised);
       outcome.milliseconds["denoise"] = millisecondsSince(start);
     }
@@ -112,7 +119,7 @@ void ReconstructionPipeline::prepare(const RGBDFrame& input, PreparedView& prepa
         edges = superResolutionEdges(frame.rgb, frame.depth, parameters_.denoiser.edges);
       }
       RGBDFrame upsampled;
-      superres_.compute(frame, edges, upsampled);
+      superres.compute(frame, edges, upsampled);
       frame = std::move(upsampled);
       outcome.milliseconds["superres"] = millisecondsSince(start);
     }
@@ -165,48 +172,93 @@ void ReconstructionPipeline::addPrepared(PreparedView&& prepared, ViewOutcome& o
 }
 
 void ReconstructionPipeline::addViews(const std::function<bool(RGBDFrame&)>& next,
-                                      const std::function<void(const ViewOutcome&)>& done, size_t ahead) {
-  ahead = std::max<size_t>(1, ahead);
-  std::mutex mutex;
+                                      const std::function<void(const ViewOutcome&)>& done, size_t ahead,
+                                      int preparers) {
+  const size_t workers = static_cast<size_t>(std::max(1, preparers));
+  ahead = std::max(ahead, workers);
+  // Each preparing thread has stages of its own (their scratch buffers are not shared); copies compute what
+  // the originals do. Views are numbered in the order `next` gives them (one call at a time, under the lock)
+  // and registered in that order on this thread, so the outcomes do not depend on which thread prepared a
+  // view or when it finished.
+  struct Stages {
+    GreenScreenSegmenter segmenter;
+    DepthDenoiser denoiser;
+    DepthSuperResolution superres;
+  };
+  std::vector<Stages> stages(workers, Stages{segmenter_, denoiser_, superres_});
+  std::mutex mutex;  // the queue and the counts below
   std::condition_variable changed;
-  std::deque<PreparedView> ready;
-  bool finished = false, stop = false;
+  std::map<size_t, PreparedView> ready;  // by sequence number
+  size_t reserved = 0, registered = 0, running = workers;
+  bool exhausted = false, stop = false;
   std::exception_ptr error;
-  // The producer: read and prepare, at most `ahead` views waiting. Registration depends on the views in
-  // order and stays on this thread, so the outcomes do not depend on the threads' timing.
-  std::thread producer([&] {
+  // Reading has a lock of its own, so a thread reading a frame never keeps this one from the queue.
+  std::mutex read_mutex;
+  size_t taken = 0;  // frames `next` gave, the next one's sequence number
+  bool read_end = false;
+  auto work = [&](Stages& own) {
     try {
       while (true) {
         {
           std::unique_lock<std::mutex> lock(mutex);
-          changed.wait(lock, [&] { return stop || ready.size() < ahead; });
-          if (stop) break;
+          changed.wait(lock, [&] { return stop || exhausted || reserved - registered < ahead; });
+          if (stop || exhausted) break;
+          ++reserved;
         }
         RGBDFrame frame;
-        if (!next(frame)) break;
+        size_t sequence = 0;
+        bool got = false;
+        {
+          std::lock_guard<std::mutex> read_lock(read_mutex);
+          if (!read_end) {
+            try {
+              got = next(frame);
+            } catch (...) {
+              read_end = true;
+              throw;
+            }
+            if (got) sequence = taken++;
+            read_end = !got;
+          }
+        }
+        if (!got) {
+          std::lock_guard<std::mutex> lock(mutex);
+          exhausted = true;
+          changed.notify_all();
+          break;
+        }
         PreparedView prepared;
-        prepare(frame, prepared);
+        prepareWith(own.segmenter, own.denoiser, own.superres, frame, prepared);
         std::lock_guard<std::mutex> lock(mutex);
-        ready.push_back(std::move(prepared));
+        ready.emplace(sequence, std::move(prepared));
         changed.notify_all();
       }
     } catch (...) {
+      // Stop taking views; those numbered before the failure are still registered.
       std::lock_guard<std::mutex> lock(mutex);
-      error = std::current_exception();
+      if (!error) error = std::current_exception();
+      exhausted = true;
     }
     std::lock_guard<std::mutex> lock(mutex);
-    finished = true;
+    --running;
     changed.notify_all();
-  });
+  };
+  std::vector<std::thread> threads;
+  for (size_t w = 0; w < workers; ++w) threads.emplace_back(work, std::ref(stages[w]));
+  auto joinAll = [&] {
+    for (std::thread& t : threads) t.join();
+  };
   try {
     while (true) {
       PreparedView prepared;
       {
         std::unique_lock<std::mutex> lock(mutex);
-        changed.wait(lock, [&] { return !ready.empty() || finished; });
-        if (ready.empty()) break;  // finished, nothing left
-        prepared = std::move(ready.front());
-        ready.pop_front();
+        changed.wait(lock, [&] { return ready.count(registered) > 0 || running == 0; });
+        auto it = ready.find(registered);
+        if (it == ready.end()) break;  // every thread has ended and this view will not come
+        prepared = std::move(it->second);
+        ready.erase(it);
+        ++registered;
         changed.notify_all();
       }
       ViewOutcome outcome;
@@ -219,10 +271,10 @@ void ReconstructionPipeline::addViews(const std::function<bool(RGBDFrame&)>& nex
       stop = true;
       changed.notify_all();
     }
-    producer.join();
+    joinAll();
     throw;
   }
-  producer.join();
+  joinAll();
   if (error) std::rethrow_exception(error);
 }
 

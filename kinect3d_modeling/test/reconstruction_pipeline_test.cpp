@@ -84,6 +84,8 @@ std::vector<RGBDFrame> boxScan() {
   return frames;
 }
 
+// One preparing thread or two, a short or a longer queue: the outcomes (poses to the last bit) of addView one
+// by one, in scan order.
 TEST(ReconstructionPipeline, AddViewsOverlappedGivesTheOutcomesOfAddViewInOrder) {
   const std::vector<RGBDFrame> frames = boxScan();
   ReconstructionPipelineParameters params;
@@ -93,45 +95,70 @@ TEST(ReconstructionPipeline, AddViewsOverlappedGivesTheOutcomesOfAddViewInOrder)
     ViewOutcome o;
     one_by_one.addView(f, o);
   }
-  ReconstructionPipeline overlapped(params);
-  size_t next = 0;
-  std::vector<uint32_t> done_order;
-  overlapped.addViews(
-      [&](RGBDFrame& f) {
-        if (next >= frames.size()) return false;
-        f = frames[next++];
-        return true;
-      },
-      [&](const ViewOutcome& o) { done_order.push_back(o.view_id); }, 2);
-  ASSERT_EQ(overlapped.outcomes().size(), frames.size());
-  EXPECT_EQ(done_order, (std::vector<uint32_t>{0, 1, 2, 3, 4, 5}));
-  for (size_t i = 0; i < frames.size(); ++i) {
-    const ViewOutcome& a = one_by_one.outcomes()[i];
-    const ViewOutcome& b = overlapped.outcomes()[i];
-    EXPECT_EQ(b.view_id, i);
-    EXPECT_EQ(a.registered, b.registered) << "view " << i;
-    EXPECT_EQ(a.status, b.status) << "view " << i;
-    EXPECT_TRUE(a.pose.isApprox(b.pose, 1e-12)) << "view " << i;
-    EXPECT_EQ(static_cast<bool>(a.frame), static_cast<bool>(b.frame)) << "view " << i;
+  for (const auto& [ahead, preparers] : std::vector<std::pair<size_t, int>>{{2, 1}, {3, 2}, {1, 2}}) {
+    ReconstructionPipeline overlapped(params);
+    size_t next = 0;
+    std::vector<uint32_t> done_order;
+    overlapped.addViews(
+        [&](RGBDFrame& f) {
+          if (next >= frames.size()) return false;
+          f = frames[next++];
+          return true;
+        },
+        [&](const ViewOutcome& o) { done_order.push_back(o.view_id); }, ahead, preparers);
+    const std::string with = "ahead " + std::to_string(ahead) + ", " + std::to_string(preparers) + " preparers";
+    ASSERT_EQ(overlapped.outcomes().size(), frames.size()) << with;
+    EXPECT_EQ(done_order, (std::vector<uint32_t>{0, 1, 2, 3, 4, 5})) << with;
+    for (size_t i = 0; i < frames.size(); ++i) {
+      const ViewOutcome& a = one_by_one.outcomes()[i];
+      const ViewOutcome& b = overlapped.outcomes()[i];
+      EXPECT_EQ(b.view_id, i) << with;
+      EXPECT_EQ(a.registered, b.registered) << "view " << i << ", " << with;
+      EXPECT_EQ(a.status, b.status) << "view " << i << ", " << with;
+      EXPECT_EQ(a.pose, b.pose) << "view " << i << ", " << with;
+      EXPECT_EQ(static_cast<bool>(a.frame), static_cast<bool>(b.frame)) << "view " << i << ", " << with;
+    }
+    EXPECT_FALSE(overlapped.outcomes()[3].registered) << with;
+    for (size_t i : {0, 1, 2, 4, 5}) EXPECT_TRUE(overlapped.outcomes()[i].registered) << "view " << i << ", " << with;
   }
-  EXPECT_FALSE(overlapped.outcomes()[3].registered);
-  for (size_t i : {0, 1, 2, 4, 5}) EXPECT_TRUE(overlapped.outcomes()[i].registered) << "view " << i;
 }
 
 TEST(ReconstructionPipeline, AddViewsStopsAndRethrowsWhenTheReaderThrows) {
+  const std::vector<RGBDFrame> frames = boxScan();
+  for (int preparers : {1, 2}) {
+    ReconstructionPipeline pipeline(ReconstructionPipelineParameters{});
+    size_t next = 0, done = 0;
+    EXPECT_THROW(pipeline.addViews(
+                     [&](RGBDFrame& f) {
+                       if (next == 2) throw std::runtime_error("disk gone");
+                       f = frames[next++];
+                       return true;
+                     },
+                     [&](const ViewOutcome&) { ++done; }, 3, preparers),
+                 std::runtime_error);
+    EXPECT_EQ(done, 2u) << preparers;  // the views read before the failure were still registered
+    EXPECT_EQ(pipeline.outcomes().size(), 2u) << preparers;
+    EXPECT_EQ(next, 2u) << "the reader was called again after it threw";
+  }
+}
+
+TEST(ReconstructionPipeline, AddViewsStopsTheReadersAndRethrowsWhenDoneThrows) {
   const std::vector<RGBDFrame> frames = boxScan();
   ReconstructionPipeline pipeline(ReconstructionPipelineParameters{});
   size_t next = 0, done = 0;
   EXPECT_THROW(pipeline.addViews(
                    [&](RGBDFrame& f) {
-                     if (next == 2) throw std::runtime_error("disk gone");
+                     if (next >= frames.size()) return false;
                      f = frames[next++];
                      return true;
                    },
-                   [&](const ViewOutcome&) { ++done; }),
+                   [&](const ViewOutcome&) {
+                     if (++done == 2) throw std::runtime_error("report full");
+                   },
+                   3, 2),
                std::runtime_error);
-  EXPECT_EQ(done, 2u);  // the views read before the failure were still registered
-  EXPECT_EQ(pipeline.outcomes().size(), 2u);
+  EXPECT_EQ(done, 2u);
+  EXPECT_LE(next, 2u + 3u);  // at most `ahead` views read beyond the ones registered
 }
 
 }  // namespace

@@ -106,13 +106,17 @@ class ReconstructionPipeline {
   /// Registers a prepared view (in scan order) and records its outcome; addView = prepare + addPrepared.
   void addPrepared(PreparedView&& prepared, ViewOutcome& outcome);
 
-  /// addView() on every frame `next` gives, on both cores: a second thread reads and prepares up to
-  /// `ahead` views ahead while this one registers (a bounded producer / consumer). The outcomes are the
-  /// same, in the same order, as addView() one by one. `next(frame)` fills the next frame, false at the
-  /// end; it runs on the preparing thread, one call at a time. `done(outcome)` runs on the calling thread
-  /// after each view's registration. An exception from `next` or `done` stops both threads and is rethrown.
+  /// addView() on every frame `next` gives, on both cores: `preparers` threads read and prepare the next
+  /// views (at most `ahead` read and not yet registered, at least one per thread) while this one registers
+  /// them in scan order. Preparing (reading, segmentation, denoising: ~65 ms a view at 640x480) costs more
+  /// than registering (~45 ms), so one preparing thread kept the registering one waiting; with two, the three
+  /// threads share the two cores. The outcomes are the same, in the same order, as addView() one by one,
+  /// whatever the threads' timing. `next(frame)` fills the next frame, false at the end; it runs on a
+  /// preparing thread, one call at a time (under a lock). `done(outcome)` runs on the calling thread after
+  /// each view's registration. An exception from `next` (or a stage) stops the reading, the views read before
+  /// it are still registered, and it is rethrown; one from `done` stops every thread and is rethrown.
   void addViews(const std::function<bool(RGBDFrame&)>& next, const std::function<void(const ViewOutcome&)>& done,
-                size_t ahead = 2);
+                size_t ahead = 3, int preparers = 2);
 
   /// Global alignment (3.2.3) of the views added so far: detects the loop closure, corrects the poses
   /// of outcomes() (ViewOutcome::pose) and returns what it did; poses stay pairwise when it cannot.
@@ -122,6 +126,10 @@ class ReconstructionPipeline {
   const std::vector<ViewOutcome>& outcomes() const { return outcomes_; }
 
  private:
+  /// prepare() with the given stages (a preparing thread's own copies).
+  void prepareWith(const GreenScreenSegmenter& segmenter, const DepthDenoiser& denoiser,
+                   const DepthSuperResolution& superres, const RGBDFrame& frame, PreparedView& prepared) const;
+
   ReconstructionPipelineParameters parameters_;
   GreenScreenSegmenter segmenter_;
   DepthDenoiser denoiser_;
