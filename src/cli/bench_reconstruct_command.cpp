@@ -19,6 +19,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -49,8 +50,15 @@ namespace {
 struct ChildRun {
   int status = -1;
   double wall_ms = 0;
+  double cpu_ms = 0;  ///< user + system time of the child (its threads together), from wait4
   double peak_rss_mb = 0;
 };
+
+/// The 1-minute load average (the machine is shared: wall time follows it, CPU time much less).
+double loadAverage() {
+  double load[1] = {NAN};
+  return getloadavg(load, 1) == 1 ? load[0] : NAN;
+}
 
 ChildRun waitChild(pid_t pid, std::chrono::steady_clock::time_point start) {
   ChildRun run;
@@ -60,6 +68,8 @@ ChildRun waitChild(pid_t pid, std::chrono::steady_clock::time_point start) {
   run.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   run.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   run.peak_rss_mb = usage.ru_maxrss / 1024.0;
+  run.cpu_ms = 1000.0 * (usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+               (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1000.0;
   return run;
 }
 
@@ -188,13 +198,14 @@ int runBenchReconstruct(int argc, char** argv) {
   fs::create_directories(work);
   std::string extra;
   for (const std::string& o : reconstruct_options) extra += " " + o;
-  std::printf("bench reconstruct: %s at %.2f m, %s, views %s; machine: %ld cores%s%s\n", mesh.c_str(), distance,
-              sensor.c_str(), views_list.c_str(), sysconf(_SC_NPROCESSORS_ONLN),
+  const double load_start = loadAverage();
+  std::printf("bench reconstruct: %s at %.2f m, %s, views %s; machine: %ld cores, 1-min load %.2f%s%s\n", mesh.c_str(),
+              distance, sensor.c_str(), views_list.c_str(), sysconf(_SC_NPROCESSORS_ONLN), load_start,
               extra.empty() ? "" : "; reconstruct options:", extra.c_str());
 
   nlohmann::json results = nlohmann::json::array();
-  BenchTable table({"views", "method", "wall s", "ratio", "peak RSS MB", "RMSE mm", "registration s", "alignment s",
-                    "model s", "target s"});
+  BenchTable table({"views", "method", "wall s", "ratio", "CPU s", "CPU ratio", "peak RSS MB", "RMSE mm",
+                    "registration s", "alignment s", "model s", "target s"});
   for (const std::string& item : splitList(views_list)) {
     const int views = std::stoi(item);
     const double target_s = views <= 45 ? 8.0 : 15.0;
@@ -208,7 +219,7 @@ int runBenchReconstruct(int argc, char** argv) {
     }
     // Ours.
     const std::string out = (fs::path(work) / ("ours_" + std::to_string(views))).string();
-    std::vector<double> walls;
+    std::vector<double> walls, cpus;
     ChildRun ours;
     for (int r = 0; r < repeat; ++r) {
       std::vector<std::string> args = {"reconstruct", scan, "--out", out, "--sensor", sensor};
@@ -216,8 +227,9 @@ int runBenchReconstruct(int argc, char** argv) {
       ours = runSelf(args, out + ".log");
       if (ours.status != 0) throw InputError("bench reconstruct: reconstruct failed, see " + out + ".log");
       walls.push_back(ours.wall_ms);
+      cpus.push_back(ours.cpu_ms);
     }
-    const double ours_ms = median(walls);
+    const double ours_ms = median(walls), ours_cpu_ms = median(cpus);
     nlohmann::json report;
     std::ifstream(fs::path(out) / "report.json") >> report;
     const nlohmann::json& ms = report["milliseconds"];
@@ -229,6 +241,8 @@ int runBenchReconstruct(int argc, char** argv) {
                           {"ours",
                            {{"wall_ms", ours_ms},
                             {"wall_ms_runs", walls},
+                            {"cpu_ms", ours_cpu_ms},
+                            {"cpu_ms_runs", cpus},
                             {"peak_rss_mb", ours.peak_rss_mb},
                             {"milliseconds", ms},
                             {"rmse_mm", rmse},
@@ -236,51 +250,60 @@ int runBenchReconstruct(int argc, char** argv) {
                             {"boundary_fraction", report["model"]["mesh_quality"]["boundary_fraction"]},
                             {"views_registered", report["views_registered"]}}},
                           {"target_s", target_s}};
-    double kinfu_ms = NAN;
+    double kinfu_ms = NAN, kinfu_cpu_ms = NAN;
 #ifdef KINECT3D_HAVE_OPEN3D
     if (baseline) {
       const std::string kinfu_json = (fs::path(work) / ("kinfu_" + std::to_string(views) + ".json")).string();
-      std::vector<double> kwalls;
+      std::vector<double> kwalls, kcpus;
       ChildRun kinfu;
       for (int r = 0; r < repeat; ++r) {
         kinfu = runKinfu(scan, kinfu_json);
         if (kinfu.status != 0) throw InputError("bench reconstruct: the baseline failed");
         kwalls.push_back(kinfu.wall_ms);
+        kcpus.push_back(kinfu.cpu_ms);
       }
       nlohmann::json k;
       std::ifstream(kinfu_json) >> k;
       // The child's own end-to-end time (without the evaluation of its mesh, which ours' wall time includes
       // but is small) is the baseline's figure.
       kinfu_ms = median(kwalls);
+      kinfu_cpu_ms = median(kcpus);
       row["kinfu"] = {{"wall_ms", kinfu_ms},
                       {"wall_ms_runs", kwalls},
+                      {"cpu_ms", kinfu_cpu_ms},
+                      {"cpu_ms_runs", kcpus},
                       {"peak_rss_mb", kinfu.peak_rss_mb},
                       {"read_segment_ms", k["read_segment_ms"]},
                       {"odometry_tsdf_ms", k["odometry_tsdf_ms"]},
                       {"lost", k["lost"]},
                       {"rmse_mm", k.contains("rmse_mm") ? k["rmse_mm"] : nlohmann::json()}};
       row["ratio"] = ours_ms / kinfu_ms;
+      row["cpu_ratio"] = ours_cpu_ms / kinfu_cpu_ms;
       table.add({std::to_string(views), "kinfu", BenchTable::number(kinfu_ms / 1000, 2), "1.00",
-                 BenchTable::number(kinfu.peak_rss_mb, 0),
+                 BenchTable::number(kinfu_cpu_ms / 1000, 2), "1.00", BenchTable::number(kinfu.peak_rss_mb, 0),
                  BenchTable::number(k.contains("rmse_mm") ? k["rmse_mm"].get<double>() : NAN, 3), "-", "-", "-", "-"});
     }
 #endif
     table.add({std::to_string(views), "ours", BenchTable::number(ours_ms / 1000, 2),
-               BenchTable::number(ours_ms / kinfu_ms, 2), BenchTable::number(ours.peak_rss_mb, 0),
+               BenchTable::number(ours_ms / kinfu_ms, 2), BenchTable::number(ours_cpu_ms / 1000, 2),
+               BenchTable::number(ours_cpu_ms / kinfu_cpu_ms, 2), BenchTable::number(ours.peak_rss_mb, 0),
                BenchTable::number(rmse, 3), BenchTable::number(stage("registration") / 1000, 2),
                BenchTable::number(stage("alignment") / 1000, 2), BenchTable::number(model_ms / 1000, 2),
                BenchTable::number(target_s, 0)});
     results.push_back(row);
-    std::printf("  %d views: ours %.2f s (peak %.0f MB)%s\n", views, ours_ms / 1000, ours.peak_rss_mb,
+    std::printf("  %d views: ours %.2f s wall, %.2f s CPU (peak %.0f MB)%s\n", views, ours_ms / 1000,
+                ours_cpu_ms / 1000, ours.peak_rss_mb,
                 std::isfinite(kinfu_ms) ? (", kinfu " + BenchTable::number(kinfu_ms / 1000, 2) + " s").c_str() : "");
     std::fflush(stdout);
   }
+  const double load_end = loadAverage();
   std::printf("\n");
   table.print();
   std::printf(
-      "(wall time from start to exit of each child process, median of %d; ratio = ours / kinfu; model s = "
-      "sampling + fusion + mls + meshing + color + mesh_check)\n",
-      repeat);
+      "(wall time from start to exit of each child process, median of %d; CPU = its user + system time, median; "
+      "ratio = ours / kinfu; model s = sampling + fusion + mls + meshing + color + mesh_check; 1-min load %.2f "
+      "before, %.2f after, %ld cores)\n",
+      repeat, load_start, load_end, sysconf(_SC_NPROCESSORS_ONLN));
   if (!json_path.empty()) {
     writeJsonFile(json_path,
                   {{"benchmark", "reconstruct"},
@@ -288,6 +311,8 @@ int runBenchReconstruct(int argc, char** argv) {
                    {"distance_m", distance},
                    {"sensor", sensor},
                    {"cores", sysconf(_SC_NPROCESSORS_ONLN)},
+                   {"load_before", load_start},
+                   {"load_after", load_end},
                    {"reconstruct_options", reconstruct_options},
                    {"repeat", repeat},
                    {"results", results}},
