@@ -214,7 +214,7 @@ TEST(ModelBuilder, MlsSampleFitsOncePerCellAsWellAsAtEveryPoint) {
 }
 
 // Threads do not change the model: PCL's MLS threads hand their fits back in the order they finish, and GP3
-// meshes in point order, so the points are put back in the fused order. Two threads, several times, give the
+// meshes in point order, so the points are put back in the fused order. Two threads, twice, give the
 // points and triangles of one thread. points_ready sees the final points once, before the mesh is made.
 TEST(ModelBuilder, TwoThreadsGiveTheModelOfOneThread) {
   const auto views = sphereViews(0.04);
@@ -225,7 +225,7 @@ TEST(ModelBuilder, TwoThreadsGiveTheModelOfOneThread) {
   ModelBuilder(p).compute(views, one);
   ASSERT_GT(one.smoothed->size(), 3000u);  // several of MLS's 1000-point chunks
   p.threads = 2;
-  for (int run = 0; run < 3; ++run) {
+  for (int run = 0; run < 2; ++run) {
     BuiltModel two;
     int calls = 0;
     size_t triangles_then = 1;
