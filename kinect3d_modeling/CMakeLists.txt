@@ -8,6 +8,7 @@ add_library(kinect3d_modeling
   src/tsdf_volume.cpp
   src/view_samples.cpp
   src/view_color_blender.cpp
+  src/weighted_mls.cpp
 )
 # Sampling, TSDF integration and MLS run on both cores (OpenMP; the loops write disjoint voxels / views).
 find_package(OpenMP REQUIRED)
@@ -28,6 +29,7 @@ if(CATKIN_ENABLE_TESTING)
     test/tsdf_volume_test.cpp
     test/view_samples_test.cpp
     test/view_color_blender_test.cpp
+    test/weighted_mls_test.cpp
   )
   target_compile_definitions(kinect3d_modeling_test PRIVATE KINECT3D_SHARED_DATA="${KINECT3D_SHARED_DATA}")
   target_include_directories(kinect3d_modeling_test PRIVATE ${PROJECT_SOURCE_DIR}/test/include)

@@ -16,6 +16,7 @@
 
 #include "kinect3d_capture/error.h"
 #include "kinect3d_modeling/tsdf_volume.h"
+#include "kinect3d_modeling/weighted_mls.h"
 
 namespace kinect3d {
 namespace {
@@ -279,17 +280,7 @@ void ModelBuilder::compute(const std::vector<ModelViewInput>& inputs, BuiltModel
       *cleaned = *model.fused;
     }
     if (model.mls_radius > 0 && cleaned->size() > 10) {
-      // Eq. 3.5: local tangent plane H, polynomial g of the heights, Gaussian weight theta of radius^2
-      // (PCL's default sqr_gauss_param = radius^2). Normals come out of the fit.
-      pcl::MovingLeastSquares<ViewPoint, ViewPoint> mls;
-      mls.setInputCloud(cleaned);
-      // Unsorted radius search: the fit sums over the neighbours in any order, and sorting ~100 of them per
-      // point costs as much as a tenth of MLS.
-      mls.setSearchMethod(pcl::make_shared<pcl::search::KdTree<ViewPoint>>(false));
-      mls.setSearchRadius(model.mls_radius);
-      mls.setPolynomialOrder(P.mls_polynomial_order);
-      mls.setComputeNormals(true);
-      mls.setNumberOfThreads(std::max(1, P.threads));
+      auto sample = pcl::make_shared<pcl::Indices>();
       if (P.mls_sample_voxels > 0) {
         // Stratified: the cells hold the fused points; every cell keeps its share n * r of fits (r = cells /
         // points: one fit per cell on average), the fractional part by a pseudo-random draw fixed by the cell.
@@ -307,7 +298,6 @@ void ModelBuilder::compute(const std::vector<ModelViewInput>& inputs, BuiltModel
           cells[(x << 42) | (y << 21) | z].push_back(i);
         }
         const double r = static_cast<double>(cells.size()) / cleaned->size();
-        auto sample = pcl::make_shared<pcl::Indices>();
         sample->reserve(cells.size() + 1);
         for (auto& [key, members] : cells) {
           uint64_t h = key * 0x9E3779B97F4A7C15ull;  // splitmix64 of the cell: the same draw on every run
@@ -324,37 +314,61 @@ void ModelBuilder::compute(const std::vector<ModelViewInput>& inputs, BuiltModel
           sample->insert(sample->end(), members.begin(), members.begin() + keep);
         }
         std::sort(sample->begin(), sample->end());  // the fused order, not the hash map's
-        mls.setIndices(sample);
       }
-      mls.process(*model.smoothed);
-      const pcl::PointIndicesPtr from = mls.getCorrespondingIndices();
-      // PCL's threads append their fits in the order they finish (schedule(dynamic) and one list per thread,
-      // concatenated), so with two threads the points come out in an order that changes from run to run, and
-      // GP3, which grows its mesh in point order, gave a different mesh each time (bunny 45 views: 772-778
-      // boundary edges). Each fitted point is one fused point's projection: put them back in the fused order,
-      // the one-thread order, whatever the threads did.
-      {
-        std::vector<size_t> order(model.smoothed->size());
-        std::iota(order.begin(), order.end(), 0);
-        std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return from->indices[a] < from->indices[b]; });
-        ViewCloud sorted;
-        sorted.resize(order.size());
-        pcl::Indices sorted_from(order.size());
-        for (size_t i = 0; i < order.size(); ++i) {
-          sorted[i] = (*model.smoothed)[order[i]];
-          sorted_from[i] = from->indices[order[i]];
+      if (P.mls_weighted) {
+        // Eq. 3.5 with each fused point weighted by its confidence (weighted_mls.h): the fit of the readings
+        // behind the voxels, whose noise falls as views are added.
+        std::vector<float> weights(cleaned->size());
+        for (size_t i = 0; i < cleaned->size(); ++i) weights[i] = std::max(0.f, (*cleaned)[i].curvature);
+        WeightedMlsParameters wp;
+        wp.radius = model.mls_radius;
+        wp.polynomial_order = P.mls_polynomial_order;
+        wp.threads = std::max(1, P.threads);
+        WeightedMovingLeastSquares(wp).compute(cleaned, weights, *sample, *model.smoothed);
+      } else {
+        // Eq. 3.5: local tangent plane H, polynomial g of the heights, Gaussian weight theta of radius^2
+        // (PCL's default sqr_gauss_param = radius^2). Normals come out of the fit.
+        pcl::MovingLeastSquares<ViewPoint, ViewPoint> mls;
+        mls.setInputCloud(cleaned);
+        // Unsorted radius search: the fit sums over the neighbours in any order, and sorting ~100 of them per
+        // point costs as much as a tenth of MLS.
+        mls.setSearchMethod(pcl::make_shared<pcl::search::KdTree<ViewPoint>>(false));
+        mls.setSearchRadius(model.mls_radius);
+        mls.setPolynomialOrder(P.mls_polynomial_order);
+        mls.setComputeNormals(true);
+        mls.setNumberOfThreads(std::max(1, P.threads));
+        if (!sample->empty()) mls.setIndices(sample);
+        mls.process(*model.smoothed);
+        const pcl::PointIndicesPtr from = mls.getCorrespondingIndices();
+        // PCL's threads append their fits in the order they finish (schedule(dynamic) and one list per thread,
+        // concatenated), so with two threads the points come out in an order that changes from run to run, and
+        // GP3, which grows its mesh in point order, gave a different mesh each time (bunny 45 views: 772-778
+        // boundary edges). Each fitted point is one fused point's projection: put them back in the fused order,
+        // the one-thread order, whatever the threads did.
+        {
+          std::vector<size_t> order(model.smoothed->size());
+          std::iota(order.begin(), order.end(), 0);
+          std::sort(order.begin(), order.end(),
+                    [&](size_t a, size_t b) { return from->indices[a] < from->indices[b]; });
+          ViewCloud sorted;
+          sorted.resize(order.size());
+          pcl::Indices sorted_from(order.size());
+          for (size_t i = 0; i < order.size(); ++i) {
+            sorted[i] = (*model.smoothed)[order[i]];
+            sorted_from[i] = from->indices[order[i]];
+          }
+          sorted.header = model.smoothed->header;
+          model.smoothed->swap(sorted);
+          from->indices.swap(sorted_from);
         }
-        sorted.header = model.smoothed->header;
-        model.smoothed->swap(sorted);
-        from->indices.swap(sorted_from);
-      }
-      // MLS normals have an arbitrary sign: orient them like the fused normal of the point each was projected
-      // from (towards the cameras); MLS says which one that is, no search needed.
-      for (size_t i = 0; i < model.smoothed->size(); ++i) {
-        ViewPoint& p = (*model.smoothed)[i];
-        const ViewPoint& q = (*cleaned)[from->indices[i]];
-        if (p.normal_x * q.normal_x + p.normal_y * q.normal_y + p.normal_z * q.normal_z < 0) {
-          p.normal_x = -p.normal_x, p.normal_y = -p.normal_y, p.normal_z = -p.normal_z;
+        // MLS normals have an arbitrary sign: orient them like the fused normal of the point each was projected
+        // from (towards the cameras); MLS says which one that is, no search needed.
+        for (size_t i = 0; i < model.smoothed->size(); ++i) {
+          ViewPoint& p = (*model.smoothed)[i];
+          const ViewPoint& q = (*cleaned)[from->indices[i]];
+          if (p.normal_x * q.normal_x + p.normal_y * q.normal_y + p.normal_z * q.normal_z < 0) {
+            p.normal_x = -p.normal_x, p.normal_y = -p.normal_y, p.normal_z = -p.normal_z;
+          }
         }
       }
     } else {

@@ -250,6 +250,41 @@ TEST(ModelBuilder, TwoThreadsGiveTheModelOfOneThread) {
   }
 }
 
+// The weighted MLS (mls_weighted, weighted_mls.h): with many views of a noisy plane (sigma 1.5 mm, 1 mm voxels)
+// the fused voxels form a shell several voxels thick whose outer voxels hold a reading or two; weighted by their
+// readings the fit is that of every reading, so 24 views give a flatter model than 4, and flatter than the
+// unweighted fit of the same 24 views (pcl::MovingLeastSquares), in which the shell's weak voxels count as much
+// as the strong ones.
+TEST(ModelBuilder, WeightedMlsImprovesWithTheViewsAndBeatsTheUnweightedFit) {
+  std::vector<ModelViewInput> views(24);
+  for (int k = 0; k < 24; ++k) views[k].cloud = noisyPlaneView(0.0015f, 40 + k);
+  const std::vector<ModelViewInput> few(views.begin(), views.begin() + 4);
+  ModelBuilderParameters p;
+  p.fusion_voxel = 0.001f;
+  p.mls_radius = 0.006f;
+  p.min_confidence = 0.f;
+  p.max_hole_edges = 0;  // the mesh is not under test
+  BuiltModel many_weighted, few_weighted, many_plain;
+  ModelBuilder(p).compute(views, many_weighted);
+  ModelBuilder(p).compute(few, few_weighted);
+  p.mls_weighted = false;
+  ModelBuilder(p).compute(views, many_plain);
+  // Away from the patch's border (one-sided fits there).
+  auto inner = [](const ViewCloud& c) {
+    ViewCloud out;
+    for (const ViewPoint& q : c)
+      if (std::abs(q.x) < 0.022f && std::abs(q.y) < 0.022f) out.push_back(q);
+    return out;
+  };
+  const double w24 = rmsFromPlane(inner(*many_weighted.smoothed), 0.8f);
+  const double w4 = rmsFromPlane(inner(*few_weighted.smoothed), 0.8f);
+  const double u24 = rmsFromPlane(inner(*many_plain.smoothed), 0.8f);
+  // Measured: 0.106 mm (24 views, weighted), 0.158 mm (4 views), 0.156 mm (24 views, unweighted: no better
+  // than 4 views weighted).
+  EXPECT_LT(w24, 0.8 * w4) << "24 views " << w24 << " m, 4 views " << w4 << " m";
+  EXPECT_LT(w24, 0.8 * u24) << "weighted " << w24 << " m, unweighted " << u24 << " m";
+}
+
 TEST(ModelBuilder, NoPointsIsAClearError) {
   std::vector<ModelViewInput> views(1);
   views[0].cloud = pcl::make_shared<ViewCloud>();

@@ -88,6 +88,8 @@ int runReconstruct(int argc, char** argv) {
       "MLS radius (m); 0 = mls-footprints x the footprint, < 0 = no MLS")(
       "mls-footprints", po::value(&builder.mls_footprints)->default_value(builder.mls_footprints),
       "automatic MLS radius in sensor pixel footprints")(
+      "mls-weighted", po::value(&builder.mls_weighted)->default_value(builder.mls_weighted),
+      "MLS weighs each fused point by its readings' summed 1 / sigma^2 (false: pcl::MovingLeastSquares, all alike)")(
       "mls-sample-voxels", po::value(&builder.mls_sample_voxels)->default_value(builder.mls_sample_voxels),
       "MLS fits (the model's points) at about one fused point per cell of this many fusion voxels (stratified); 0 = "
       "every point")("edge-margin",

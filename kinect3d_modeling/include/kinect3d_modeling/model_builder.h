@@ -3,7 +3,8 @@
 // model (view_samples.h: depth-edge / flying-pixel removal, per-reading weights 1 / sigma(p)^2 of
 // DepthNoiseModel, sampling-aware for super-resolved frames), then fused with the final poses, one of:
 //  - points: a weighted average per voxel (position, normal, colour), statistical outlier removal and Moving
-//    Least Squares de-noising (3.3.1, eq. 3.5; PCL MovingLeastSquares, Gaussian weight theta, polynomial g);
+//    Least Squares de-noising (3.3.1, eq. 3.5; Gaussian weight theta, polynomial g), each fused point weighted
+//    by its summed reading weight (weighted_mls.h; pcl::MovingLeastSquares, unweighted, as an option);
 //  - tsdf: a truncated signed distance volume with Curless-Levoy weights from the noise model and marching
 //    cubes (tsdf_volume.h); its surface is closed (watertight).
 // and meshed (3.3.2), one of:
@@ -54,6 +55,11 @@ struct ModelBuilderParameters {
   float mls_radius = 0.f;
   float mls_footprints = 4.5f;
   int mls_polynomial_order = 2;
+  /// MLS weighs each fused point by its confidence (the summed 1 / sigma^2 of its readings; weighted_mls.h),
+  /// so the fit is that of the readings and improves with the views; false = pcl::MovingLeastSquares, every
+  /// fused point alike (the model then stops improving past ~15 views: the noise's tails fill the voxels
+  /// around the surface with weak points that count as much as the strong ones).
+  bool mls_weighted = true;
   /// MLS fits (and so the model's points) at about one fused point per cell of this many fusion voxels; each
   /// fit still uses every fused point within the radius. Fused points lie in a shell about two voxels thick
   /// (the readings' noise), so fitting every one of them gives about twice the points a surface sampled once per
