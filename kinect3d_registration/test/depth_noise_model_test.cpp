@@ -39,6 +39,20 @@ TEST(DepthNoiseModel, KeypointOnASlantedFaceIsLocalisedWorseAlongTheSurface) {
   EXPECT_NEAR(m.pairSigma(z, z, f, 1.0, 0.5), std::hypot(m.pointSigma(z, f, 1.0), m.pointSigma(z, f, 0.5)), 1e-12);
 }
 
+TEST(DepthNoiseModel, CoarserKeypointScaleGrowsTheLateralErrorOnly) {
+  const auto m = DepthNoiseModel::kinect1();
+  const double z = 0.8, f = 525.0;
+  const double axial = m.axialSigma(z), step = m.quantisation * z * z, lateral = z * m.pixel_sigma / f;
+  const double base = axial * axial + step * step / 12.0;
+  // A keypoint of scale 3 (two octaves up, in part): its lateral error is three times pixel_sigma.
+  EXPECT_NEAR(m.pointSigma(z, f, 1.0, 3.0), std::sqrt(base + 2.0 * 9.0 * lateral * lateral), 1e-12);
+  EXPECT_NEAR(m.pointSigma(z, f, 0.5, 3.0), std::sqrt(base + 5.0 * 9.0 * lateral * lateral), 1e-12);
+  // Scales below 1 (Lowe's doubled octave) are no better located than a pixel.
+  EXPECT_DOUBLE_EQ(m.pointSigma(z, f, 1.0, 0.5), m.pointSigma(z, f, 1.0, 1.0));
+  EXPECT_NEAR(m.pairSigma(z, z, f, 1.0, 1.0, 1.0, 3.0), std::hypot(m.pointSigma(z, f), m.pointSigma(z, f, 1.0, 3.0)),
+              1e-12);
+}
+
 TEST(DepthNoiseModel, UnknownSensorNameThrowsNamingIt) {
   EXPECT_NO_THROW(DepthNoiseModel::fromName("kinect2"));
   try {

@@ -42,9 +42,12 @@ TEST(SiftFeatureMatcher, TexturedViews24DegreesApartGiveMostlyCorrectMatches) {
   matcher.match(fb, fa, m);
   EXPECT_GE(m.size(), 30u);
   EXPECT_GT(correctFraction(m, scene.pose(24.0), 0.01), 0.8);
-  for (double s : m.sigma) {
-    EXPECT_GT(s, 0.001);
-    EXPECT_LT(s, 0.005);
+  for (size_t i = 0; i < m.size(); ++i) {
+    // Millimetres at 0.8 m, more for keypoints of a coarser scale (PairSigmaGrowsWithTheKeypointScale).
+    const double scale = std::max(matcher.localisationScale(fb, m.source_keypoint[i]),
+                                  matcher.localisationScale(fa, m.target_keypoint[i]));
+    EXPECT_GT(m.sigma[i], 0.001);
+    EXPECT_LT(m.sigma[i], 0.005 * scale);
   }
 }
 
@@ -60,6 +63,39 @@ TEST(SiftFeatureMatcher, KeypointsHaveDepthInsideTheMask) {
     EXPECT_EQ(a.mask.at<uint8_t>(v, u), 255);
     EXPECT_NEAR(f.points[i].z(), a.depth.at<float>(v, u), 0.01);
   }
+}
+
+TEST(SiftFeatureMatcher, PairSigmaGrowsWithTheKeypointScale) {
+  // A keypoint of a coarse octave is located on a coarse grid (and, on a curved shaded surface, off
+  // its surface point): its pairs are given a larger sigma, and so less weight in the fine step.
+  TurntableScene scene;
+  const RGBDFrame a = kinect3d_test::renderTurntableView(scene, 0.0, 0);
+  const RGBDFrame b = kinect3d_test::renderTurntableView(scene, 24.0, 1);
+  const SiftFeatureMatcher matcher;
+  SiftFeatures fa, fb;
+  matcher.extract(a, fa);
+  matcher.extract(b, fb);
+  FeatureMatches m;
+  matcher.match(fb, fa, m);
+  ASSERT_GE(m.size(), 30u);
+  const DepthNoiseModel& noise = matcher.parameters().noise;
+  const double f = 0.5 * (fa.focal_px + fb.focal_px);
+  int coarse = 0;
+  for (size_t i = 0; i < m.size(); ++i) {
+    const int s = m.source_keypoint[i], t = m.target_keypoint[i];
+    const double scale_s = matcher.localisationScale(fb, s), scale_t = matcher.localisationScale(fa, t);
+    EXPECT_NEAR(scale_s, std::max(1.0, fb.keypoints[s].size / (2.0 * matcher.parameters().sigma)), 1e-9);
+    const double at_pixel = noise.pairSigma(m.source[i].z(), m.target[i].z(), f, fb.incidence[s], fa.incidence[t]);
+    EXPECT_NEAR(
+        m.sigma[i],
+        noise.pairSigma(m.source[i].z(), m.target[i].z(), f, fb.incidence[s], fa.incidence[t], scale_s, scale_t),
+        1e-12);
+    if (std::max(scale_s, scale_t) > 2.0) {
+      ++coarse;
+      EXPECT_GT(m.sigma[i], 1.1 * at_pixel);
+    }
+  }
+  EXPECT_GT(coarse, 0);
 }
 
 TEST(SiftFeatureMatcher, MutualConsistencyOnlyRemovesMatches) {

@@ -26,8 +26,8 @@ struct SiftFeatures {
 };
 
 /// Putative 3D correspondences, source[i] <-> target[i]. `sigma[i]` is the standard deviation of
-/// the difference of the two measured points (DepthNoiseModel::pairSigma of their camera depths and
-/// incidence angles),
+/// the difference of the two measured points (DepthNoiseModel::pairSigma of their camera depths,
+/// incidence angles and keypoint scales),
 /// so thresholds stay right after the points are moved to another frame.
 struct FeatureMatches {
   std::vector<Eigen::Vector3f> source;
@@ -116,6 +116,9 @@ class SiftFeatureMatcher {
   /// points, not the predicted ones: RANSAC and the fine step then correct the prediction.
   void matchGuided(const SiftFeatures& source, const SiftFeatures& target, const Eigen::Matrix4d& source_to_target,
                    FeatureMatches& matches) const;
+  /// Localisation scale of keypoint i (DepthNoiseModel::pointSigma), used in FeatureMatches::sigma:
+  /// max(1, size / (2 sigma_0)); larger keypoints are located less accurately.
+  double localisationScale(const SiftFeatures& features, size_t i) const;
 
  private:
   SiftMatcherParameters parameters_;
