@@ -7,7 +7,6 @@
 
 #include <pcl/common/transforms.h>
 #include <pcl/filters/voxel_grid.h>
-#include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/sample_consensus/ransac.h>
 #include <pcl/sample_consensus/sac_model_plane.h>
 #include <Eigen/Eigenvalues>
@@ -138,16 +137,16 @@ std::vector<Eigen::Vector3f> sampleMeshSurface(const TriangleMesh& mesh, double 
 
 double meanPointSpacing(const TriangleMesh& mesh) {
   if (mesh.vertices.size() < 2) return 0.0;
-  auto cloud = pcl::make_shared<XyzCloud>();
-  for (const Eigen::Vector3f& v : mesh.vertices) cloud->push_back(pcl::PointXYZ(v.x(), v.y(), v.z()));
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-  tree.setInputCloud(cloud);
-  std::vector<int> index(2);
-  std::vector<float> sq(2);
+  ViewCloud cloud;
+  cloud.resize(mesh.vertices.size());
+  for (size_t i = 0; i < mesh.vertices.size(); ++i) cloud[i].getVector3fMap() = mesh.vertices[i];
+  const NearestNeighbourSearch tree(cloud);  // the point itself and its nearest neighbour: k = 2
+  std::vector<int> index;
+  std::vector<float> sq;
   double sum = 0;
   size_t n = 0;
-  for (const auto& p : *cloud) {
-    if (tree.nearestKSearch(p, 2, index, sq) < 2) continue;
+  for (const Eigen::Vector3f& p : mesh.vertices) {
+    if (tree.nearestK(p, 2, index, sq) < 2) continue;
     sum += std::sqrt(sq[1]);
     ++n;
   }
@@ -316,27 +315,25 @@ PlaneFlatness planeFlatness(const ViewCloud& model, const TriangleMesh& referenc
   }
   if (out.faces.empty()) return out;
   // Interior samples: no sample of another face (or of no face) within edge_margin.
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-  tree.setInputCloud(samples);
+  const NearestNeighbourSearch tree(asViewCloud(*samples));
   std::vector<uint8_t> interior(n, 0);
   {
+    const double margin = static_cast<float>(P.edge_margin);  // squared as pcl::KdTreeFLANN::radiusSearch does
     std::vector<int> k;
-    std::vector<float> d;
     for (int i = 0; i < n; ++i) {
       if (label[i] < 0) continue;
-      tree.radiusSearch((*samples)[i], static_cast<float>(P.edge_margin), k, d);
+      tree.withinRadius((*samples)[i].getVector3fMap(), static_cast<float>(margin * margin), k);
       interior[i] = std::all_of(k.begin(), k.end(), [&](int j) { return label[j] == label[i]; });
     }
   }
   // Model points per face.
   std::vector<std::vector<Eigen::Vector3d>> points(out.faces.size());
-  std::vector<int> k(1);
-  std::vector<float> d(1);
   for (const ViewPoint& q : model) {
     if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) continue;
-    pcl::PointXYZ p(q.x, q.y, q.z);
-    if (tree.nearestKSearch(p, 1, k, d) < 1 || !interior[k[0]]) continue;
-    const int f = label[k[0]];
+    int nearest = -1;
+    float d = 0.f;
+    if (!tree.nearest(q.getVector3fMap(), nearest, d) || !interior[nearest]) continue;
+    const int f = label[nearest];
     const Eigen::Vector3d x(q.x, q.y, q.z);
     if (std::abs(out.faces[f].plane.head<3>().dot(x) + out.faces[f].plane[3]) > P.band) continue;
     points[f].push_back(x);

@@ -1,10 +1,12 @@
 #include "kinect3d_registration/nearest_neighbour_search.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include <flann/algorithms/dist.h>
 #include <flann/algorithms/kdtree_single_index.h>
+#include <flann/util/result_set.h>
 
 namespace kinect3d {
 
@@ -85,6 +87,41 @@ bool NearestNeighbourSearch::nearest(const Eigen::Vector3f& query, float max_squ
   index = index_of_[result.index()];
   squared_distance = result.distance();
   return true;
+}
+
+size_t NearestNeighbourSearch::nearestK(const Eigen::Vector3f& query, size_t k, std::vector<int>& indices,
+                                        std::vector<float>& squared_distances) const {
+  indices.clear();
+  squared_distances.clear();
+  if (!tree_ || k == 0) return 0;
+  k = std::min(k, index_of_.size());
+  flann::KNNSimpleResultSet<float> result(k);  // what FLANN's knnSearch uses for k <= 250, as PCL calls it
+  const float q[3] = {query.x(), query.y(), query.z()};
+  tree_->index->findNeighbors(result, q, flann::SearchParams(-1, 0.0f, true));
+  std::vector<size_t> found(k);
+  squared_distances.resize(k);
+  result.copy(found.data(), squared_distances.data(), k);
+  const size_t n = result.size();
+  squared_distances.resize(n);
+  indices.reserve(n);
+  for (size_t i = 0; i < n; ++i) indices.push_back(index_of_[found[i]]);
+  return n;
+}
+
+size_t NearestNeighbourSearch::withinRadius(const Eigen::Vector3f& query, float squared_radius,
+                                            std::vector<int>& indices) const {
+  indices.clear();
+  if (!tree_) return 0;
+  flann::RadiusResultSet<float> result(squared_radius);
+  const float q[3] = {query.x(), query.y(), query.z()};
+  tree_->index->findNeighbors(result, q, flann::SearchParams(-1, 0.0f, true));
+  const size_t n = result.size();
+  std::vector<size_t> found(n);
+  std::vector<float> distances(n);
+  result.copy(found.data(), distances.data(), n, true);
+  indices.reserve(n);
+  for (size_t i = 0; i < n; ++i) indices.push_back(index_of_[found[i]]);
+  return n;
 }
 
 }  // namespace kinect3d

@@ -1,5 +1,6 @@
 #include "kinect3d_registration/nearest_neighbour_search.h"
 
+#include <algorithm>
 #include <limits>
 #include <random>
 
@@ -83,6 +84,52 @@ TEST(NearestNeighbourSearch, FindsTheNeighboursOfPclKdTreeFlann) {
   ASSERT_EQ(reference.nearestKSearch(far, 1, k_index, k_d2), 1);
   EXPECT_EQ(index, k_index[0]);
   EXPECT_GT(d2, 40.f);
+}
+
+TEST(NearestNeighbourSearch, KNearestAndRadiusAreThoseOfPclKdTreeFlann) {
+  ViewCloud cloud = randomCloud(4000, 3);
+  cloud[7].y = std::numeric_limits<float>::quiet_NaN();
+  cloud[100] = cloud[101];  // a duplicate: two points at distance 0, ties included as PCL orders them
+  cloud.is_dense = false;
+  const NearestNeighbourSearch search(cloud);
+  pcl::KdTreeFLANN<ViewPoint> reference;
+  reference.setInputCloud(cloud.makeShared());
+  ViewCloud queries = randomCloud(1000, 4);
+  queries.push_back(cloud[100]);
+  std::vector<int> index, pcl_index;
+  std::vector<float> d2, pcl_d2;
+  size_t neighbours = 0;
+  for (const ViewPoint& q : queries) {
+    for (size_t k : {1, 2, 5}) {
+      ASSERT_EQ(search.nearestK(q.getVector3fMap(), k, index, d2), k);
+      ASSERT_EQ(reference.nearestKSearch(q, static_cast<int>(k), pcl_index, pcl_d2), static_cast<int>(k));
+      EXPECT_EQ(index, pcl_index);
+      EXPECT_EQ(d2, pcl_d2);
+      EXPECT_TRUE(std::is_sorted(d2.begin(), d2.end()));
+      EXPECT_EQ(std::count(index.begin(), index.end(), 7), 0);
+    }
+    const float radius = 0.006f;  // a few points each in the 0.2 x 0.2 x 0.04 m slab
+    search.withinRadius(q.getVector3fMap(), static_cast<float>(static_cast<double>(radius) * radius), index);
+    reference.radiusSearch(q, radius, pcl_index, pcl_d2);
+    std::vector<int> a = index, b = pcl_index;
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    EXPECT_EQ(a, b);
+    for (int i : index)
+      EXPECT_LT((cloud[i].getVector3fMap() - q.getVector3fMap()).squaredNorm(), 1.01f * radius * radius);
+    neighbours += index.size();
+  }
+  EXPECT_GT(neighbours, 1000u);  // the radius test saw points, not only empty answers
+  // The duplicate: both copies at distance 0, then the next point.
+  ASSERT_EQ(search.nearestK(cloud[100].getVector3fMap(), 3, index, d2), 3u);
+  EXPECT_EQ(d2[0], 0.f);
+  EXPECT_EQ(d2[1], 0.f);
+  EXPECT_GT(d2[2], 0.f);
+  // More than the tree holds: all of it; an empty tree: none.
+  const NearestNeighbourSearch small(randomCloud(3, 5));
+  EXPECT_EQ(small.nearestK(Eigen::Vector3f::Zero(), 10, index, d2), 3u);
+  EXPECT_EQ(NearestNeighbourSearch(ViewCloud()).nearestK(Eigen::Vector3f::Zero(), 2, index, d2), 0u);
+  EXPECT_EQ(NearestNeighbourSearch(ViewCloud()).withinRadius(Eigen::Vector3f::Zero(), 1.f, index), 0u);
 }
 
 TEST(NearestNeighbourSearch, EmptyCloudFindsNothing) {

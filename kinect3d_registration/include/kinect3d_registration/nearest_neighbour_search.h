@@ -8,7 +8,8 @@
 // `bench alignment` (box, 75 views, 2 cores): libgomp and its futex calls took as much CPU as the tree
 // search itself. The search here walks FLANN's tree (KDTreeSingleIndex::findNeighbors) into a one-point
 // result set; the tree is built once per cloud and may be shared by every thread and every pair of views
-// that needs it (queries are const).
+// that needs it (queries are const). The k nearest and the radius search are PCL's too (model evaluation's
+// point spacing and plane flatness), on this one tree.
 #include <memory>
 #include <vector>
 
@@ -41,6 +42,15 @@ class NearestNeighbourSearch {
   /// farther than the bound, so a query with no point near costs a few nodes. For tests of "a point
   /// within r" (overlaps, fitness) rather than for ICP pairs whose distance statistics see every pair.
   bool nearest(const Eigen::Vector3f& query, float max_squared_distance, int& index, float& squared_distance) const;
+  /// The cloud's `k` points nearest to `query`, nearest first, as pcl::KdTreeFLANN::nearestKSearch finds
+  /// them (FLANN's KNNSimpleResultSet: the same points, ties included): their indices into the cloud and
+  /// squared distances (m^2). Returns how many were found (fewer than k when the tree holds fewer).
+  size_t nearestK(const Eigen::Vector3f& query, size_t k, std::vector<int>& indices,
+                  std::vector<float>& squared_distances) const;
+  /// The cloud's points strictly closer to `query` than sqrt(squared_radius), as
+  /// pcl::KdTreeFLANN::radiusSearch finds them (FLANN's RadiusResultSet), nearest first: their indices
+  /// into the cloud. Returns how many.
+  size_t withinRadius(const Eigen::Vector3f& query, float squared_radius, std::vector<int>& indices) const;
 
  private:
   struct Tree;
