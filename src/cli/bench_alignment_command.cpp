@@ -41,6 +41,7 @@
 #include "cli/bench_turntable.h"
 #include "cli/json_file.h"
 #include "cli/pcl_alignment_baselines.h"
+#include "cli/pose_error.h"
 #include "cli/registration_options.h"
 #include "kinect3d_capture/error.h"
 #include "kinect3d_modeling/model_builder.h"
@@ -202,11 +203,6 @@ struct Row {
   std::string note, motion_used, motion_reason;
 };
 
-double rotationDeg(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b) {
-  const Eigen::Matrix3d d = a.topLeftCorner<3, 3>().transpose() * b.topLeftCorner<3, 3>();
-  return Eigen::AngleAxisd(d).angle() * 180.0 / M_PI;
-}
-
 void score(const BenchScan& scan, const RegisteredScan& reg, const MethodOutput& out,
            const ModelBuilderParameters* model, Row& row) {
   const size_t n = scan.frames.size();
@@ -229,8 +225,8 @@ void score(const BenchScan& scan, const RegisteredScan& reg, const MethodOutput&
       continue;
     }
     const Eigen::Matrix4d est = align * out.poses[k];
-    const double deg = rotationDeg(scan.truth[k], est);
-    const double mm = ((est - scan.truth[k]) * reg.centroid[k].homogeneous()).head<3>().norm() * 1e3;
+    const PoseError error = poseError(est, scan.truth[k], reg.centroid[k]);
+    const double deg = error.rotation_deg, mm = error.translation_mm;
     row.rot_deg.push_back(deg);
     row.trans_mm.push_back(mm);
     row.turn_deg.push_back(twistAngle(est * scan.truth[k].inverse(), true_axis.axis.direction) * 180.0 / M_PI);
@@ -248,8 +244,9 @@ void score(const BenchScan& scan, const RegisteredScan& reg, const MethodOutput&
     EdgeReport& er = row.edges[k];
     const PoseGraphEdge& e = out.graph.graph_edges[k];
     const Eigen::Matrix4d truth = scan.truth[er.target].inverse() * scan.truth[er.source];
-    er.rot_deg = rotationDeg(truth, e.transform);
-    er.trans_mm = ((e.transform - truth) * e.centre.homogeneous()).head<3>().norm() * 1e3;
+    const PoseError error = poseError(e.transform, truth, e.centre);
+    er.rot_deg = error.rotation_deg;
+    er.trans_mm = error.translation_mm;
     const Eigen::Vector3d axis_in_target =
         scan.truth[er.target].topLeftCorner<3, 3>().transpose() * true_axis.axis.direction;
     er.turn_deg = twistAngle(e.transform * truth.inverse(), axis_in_target) * 180.0 / M_PI;
@@ -485,7 +482,7 @@ int runBenchAlignment(int argc, char** argv) {
                       BenchTable::number(rot_max, 3), BenchTable::number(last_max, 3), BenchTable::number(rmse_mean, 3),
                       BenchTable::number(rmse_max, 3), BenchTable::number(percentile(ms, 0.5), 0),
                       BenchTable::number(ms_max, 0)});
-          auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+          const auto num = jsonNumber;
           summary.push_back({{"sensor", sensor},
                              {"views", views},
                              {"objects", group},
@@ -509,7 +506,7 @@ int runBenchAlignment(int argc, char** argv) {
   pooled.print();
 
   if (!json.empty()) {
-    auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+    const auto num = jsonNumber;
     auto nums = [&](const std::vector<double>& v) {
       nlohmann::json a = nlohmann::json::array();
       for (double x : v) a.push_back(num(x));

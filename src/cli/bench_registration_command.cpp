@@ -32,6 +32,7 @@
 #include "cli/bench.h"
 #include "cli/bench_turntable.h"
 #include "cli/json_file.h"
+#include "cli/pose_error.h"
 #include "cli/registration_options.h"
 #include "kinect3d_capture/error.h"
 #include "kinect3d_registration/incremental_registration.h"
@@ -64,13 +65,6 @@ struct Row {
   double drift_rot = NAN, drift_mm = NAN;
 };
 
-void pairError(const Eigen::Matrix4d& est, const Eigen::Matrix4d& gt, const Eigen::Vector3d& point, double& deg,
-               double& mm) {
-  const Eigen::Matrix4d E = gt.inverse() * est;
-  deg = Eigen::AngleAxisd(Eigen::Matrix3d(E.topLeftCorner<3, 3>())).angle() * 180.0 / M_PI;
-  mm = ((est - gt) * point.homogeneous()).head<3>().norm() * 1e3;
-}
-
 MethodRun runOurs(const Scan& scan, const IncrementalRegistrationParameters& p, bool verbose) {
   MethodRun run;
   IncrementalRegistration registration(p);
@@ -84,8 +78,8 @@ MethodRun runOurs(const Scan& scan, const IncrementalRegistrationParameters& p, 
     if (verbose) {
       // The view's pose error in the object frame (ground truth), next to what the stage reported.
       const size_t k = run.poses.size() - 1;
-      double deg, mm;
-      pairError(v.pose, scan.truth[0].inverse() * scan.truth[k], scan.centroids[k], deg, mm);
+      const PoseError error = poseError(v.pose, scan.truth[0].inverse() * scan.truth[k], scan.centroids[k]);
+      const double deg = error.rotation_deg, mm = error.translation_mm;
       // The pair's rotation error split into its part about the turntable axis (the axis of the true
       // motion; what symmetric objects leave to texture) and the rest.
       double axial = 0.0, off_axis = 0.0;
@@ -146,15 +140,17 @@ Row score(const std::string& sensor, const std::string& object, const std::strin
   for (size_t k = 1; k < scan.frames.size(); ++k) {
     const Eigen::Matrix4d est = run.poses[k - 1].inverse() * run.poses[k];
     const Eigen::Matrix4d gt = scan.truth[k - 1].inverse() * scan.truth[k];
-    double deg, mm;
-    pairError(est, gt, scan.centroids[k], deg, mm);
+    const PoseError error = poseError(est, gt, scan.centroids[k]);
+    const double deg = error.rotation_deg, mm = error.translation_mm;
     row.rot.push_back(deg);
     row.trans_mm.push_back(mm);
     row.ms.push_back(run.ms[k]);
     row.reported.push_back(run.reported[k] && run.reported[k - 1]);
     row.correct.push_back(deg < 2.0 && mm < 5.0);
   }
-  pairError(run.poses.back(), scan.truth.back(), scan.centroids.back(), row.drift_rot, row.drift_mm);
+  const PoseError drift = poseError(run.poses.back(), scan.truth.back(), scan.centroids.back());
+  row.drift_rot = drift.rotation_deg;
+  row.drift_mm = drift.translation_mm;
   return row;
 }
 

@@ -18,6 +18,7 @@
 #include "cli/evaluate_self_test.h"
 #include "cli/experiment_objects.h"
 #include "cli/json_file.h"
+#include "cli/plane_flatness_json.h"
 #include "kinect3d_capture/error.h"
 #include "kinect3d_capture/triangle_mesh.h"
 #include "kinect3d_modeling/model_evaluation.h"
@@ -166,23 +167,13 @@ int runEvaluate(int argc, char** argv) {
     ViewCloud aligned;
     pcl::transformPointCloud(model, aligned, Eigen::Matrix4f(e.alignment.cast<float>()));
     const PlaneFlatness flat = planeFlatness(aligned, reference);
-    planes_json["faces"] = nlohmann::json::array();
     for (const FaceFlatness& f : flat.faces) {
       std::printf("face n = (%+.3f %+.3f %+.3f), %.1f cm2: %zu points, RMS %.3f mm (to the reference plane %.3f mm)\n",
                   f.plane[0], f.plane[1], f.plane[2], 1e4 * f.area_m2, f.model_points, f.rms_mm, f.rms_to_reference_mm);
-      planes_json["faces"].push_back(
-          {{"plane", {f.plane[0], f.plane[1], f.plane[2], f.plane[3]}},
-           {"area_m2", f.area_m2},
-           {"model_points", f.model_points},
-           {"rms_mm", std::isfinite(f.rms_mm) ? nlohmann::json(f.rms_mm) : nlohmann::json()},
-           {"rms_to_reference_mm",
-            std::isfinite(f.rms_to_reference_mm) ? nlohmann::json(f.rms_to_reference_mm) : nlohmann::json()}});
     }
     std::printf("plane RMS over %zu faces: %.3f mm (to the reference planes %.3f mm), %zu points\n", flat.faces.size(),
                 flat.rms_mm, flat.rms_to_reference_mm, flat.model_points);
-    planes_json["rms_mm"] = std::isfinite(flat.rms_mm) ? nlohmann::json(flat.rms_mm) : nlohmann::json();
-    planes_json["rms_to_reference_mm"] =
-        std::isfinite(flat.rms_to_reference_mm) ? nlohmann::json(flat.rms_to_reference_mm) : nlohmann::json();
+    planes_json = planeFlatnessJson(flat);
   }
   if (!json_path.empty()) {
     nlohmann::json j = toJson(e);

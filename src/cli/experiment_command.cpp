@@ -24,6 +24,7 @@
 #include "cli/evaluate_self_test.h"
 #include "cli/experiment_objects.h"
 #include "cli/json_file.h"
+#include "cli/pose_error.h"
 #include "cli/progress.h"
 #include "kinect3d_capture/error.h"
 #include "kinect3d_capture/turntable_simulator.h"
@@ -118,9 +119,9 @@ void judgePoses(const std::vector<Eigen::Matrix4d>& estimated, const std::vector
   std::vector<double> rot, trans;
   for (size_t i = 0; i < estimated.size() && i < truth.size(); ++i) {
     if (!use[i]) continue;
-    const Eigen::Matrix3d r = truth[i].rotation().transpose() * estimated[i].topLeftCorner<3, 3>();
-    rot.push_back(Eigen::AngleAxisd(r).angle() * 180.0 / M_PI);
-    trans.push_back(1000.0 * (estimated[i].topRightCorner<3, 1>() - truth[i].translation()).norm());
+    const PoseError e = poseError(estimated[i], truth[i].matrix());  // at the camera centre
+    rot.push_back(e.rotation_deg);
+    trans.push_back(e.translation_mm);
   }
   auto median = [](std::vector<double> v) -> double {
     if (v.empty()) return NAN;
@@ -142,7 +143,7 @@ void judgePoses(const std::vector<Eigen::Matrix4d>& estimated, const std::vector
 }
 
 nlohmann::json toJson(const Cell& c) {
-  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  const auto num = jsonNumber;
   return {{"rmse_mm", num(c.rmse_mm)},
           {"accuracy_mm", num(c.accuracy_mm)},
           {"completeness_mm", num(c.completeness_mm)},
@@ -764,8 +765,7 @@ int runExperiment(int argc, char** argv) {
              : std::string(table) == "5-3" ? "8.7"
                                            : "10.8")
          << " %).\n\n";
-      summary[table] = {{"config", config},
-                        {"mean_improvement_percent", std::isfinite(mean) ? nlohmann::json(mean) : nlohmann::json()}};
+      summary[table] = {{"config", config}, {"mean_improvement_percent", jsonNumber(mean)}};
       mean_series.push_back({config, palette(mean_series.size()), {}, false});
     }
     out["chapter5"] = summary;

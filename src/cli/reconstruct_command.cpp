@@ -18,6 +18,7 @@
 #include "cli/alignment_options.h"
 #include "cli/command.h"
 #include "cli/json_file.h"
+#include "cli/plane_flatness_json.h"
 #include "cli/progress.h"
 #include "kinect3d_capture/error.h"
 #include "kinect3d_capture/triangle_mesh.h"
@@ -488,28 +489,16 @@ int runReconstruct(int argc, char** argv) {
       }
       if (ev.planes) {
         const PlaneFlatness& flat = *ev.planes;
-        nlohmann::json faces = nlohmann::json::array();
         std::string per_face;
         for (const FaceFlatness& f : flat.faces) {
-          faces.push_back(
-              {{"plane", {f.plane[0], f.plane[1], f.plane[2], f.plane[3]}},
-               {"area_m2", f.area_m2},
-               {"model_points", f.model_points},
-               {"rms_mm", std::isfinite(f.rms_mm) ? nlohmann::json(f.rms_mm) : nlohmann::json()},
-               {"rms_to_reference_mm",
-                std::isfinite(f.rms_to_reference_mm) ? nlohmann::json(f.rms_to_reference_mm) : nlohmann::json()}});
           if (std::isfinite(f.rms_mm)) per_face += " " + std::to_string(f.rms_mm).substr(0, 5);
         }
         std::printf(
             "planar faces: %zu found, plane RMS %.3f mm (to the reference planes %.3f mm) over %zu points; "
             "per face:%s\n",
             flat.faces.size(), flat.rms_mm, flat.rms_to_reference_mm, flat.model_points, per_face.c_str());
-        report["evaluation"]["planes"] = {
-            {"faces", faces},
-            {"rms_mm", std::isfinite(flat.rms_mm) ? nlohmann::json(flat.rms_mm) : nlohmann::json()},
-            {"rms_to_reference_mm",
-             std::isfinite(flat.rms_to_reference_mm) ? nlohmann::json(flat.rms_to_reference_mm) : nlohmann::json()},
-            {"model_points", flat.model_points}};
+        report["evaluation"]["planes"] = planeFlatnessJson(flat);
+        report["evaluation"]["planes"]["model_points"] = flat.model_points;
       }
       stage_ms["evaluation"] = ev.milliseconds;  // its own wall time, beside the meshing
     }
