@@ -8,7 +8,6 @@
 #include <atomic>
 #include <chrono>
 #include <mutex>
-#include <sstream>
 
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <dynamic_reconfigure/server.h>
@@ -31,12 +30,8 @@ class DenoiseNode : public kinect3d::ros_stage::Stage {
  public:
   DenoiseNode(const ros::NodeHandle& nh, const ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh) {
     kinect3d::DepthDenoiserParams p;
-    std::string method;
-    pnh_.param<std::string>("method", method, kinect3d::toString(p.method));
-    p.method = kinect3d::denoiseMethodFromString(method);
-    std::ostringstream log;
-    kinect3d::ros_stage::loadParamTable(pnh_, kinect3d::denoiseParamTable(p), log);
-    pnh_.param<std::string>("depth_encoding", depth_encoding_, "32FC1");
+    const std::string parameters = kinect3d::ros_stage::loadMethodParams(pnh_, p, kinect3d::denoiseMethodFromString,
+                                                                         kinect3d::denoiseParamTable, depth_encoding_);
     params_ = p;
 
     pub_ = nh_.advertise<kinect3d::RGBDView>("denoised", kinect3d::ros_conversions::kViewQueueSize);
@@ -45,8 +40,7 @@ class DenoiseNode : public kinect3d::ros_stage::Stage {
     depth_pub_ = nh_.advertise<sensor_msgs::Image>("denoise/depth", 2);
     edges_pub_ = nh_.advertise<sensor_msgs::Image>("denoise/edges", 2);
     ROS_INFO_STREAM("denoise: " << sub_.getTopic() << " -> " << pub_.getTopic() << " (debug " << depth_pub_.getTopic()
-                                << ", " << edges_pub_.getTopic() << "); method " << method << log.str()
-                                << ", depth_encoding " << depth_encoding_);
+                                << ", " << edges_pub_.getTopic() << "); " << parameters);
 
     reconfigure_.setCallback([this](kinect3d::DenoiseConfig& config, uint32_t) { onReconfigure(config); });
     diagnostics_ = std::make_unique<kinect3d::ros_stage::StageDiagnostics>(nh_, pnh_, "denoise", "depth denoising",

@@ -9,7 +9,6 @@
 #include <atomic>
 #include <chrono>
 #include <mutex>
-#include <sstream>
 
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <ros/ros.h>
@@ -29,14 +28,10 @@ class SuperresNode : public kinect3d::ros_stage::Stage {
  public:
   SuperresNode(const ros::NodeHandle& nh, const ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh) {
     kinect3d::DepthSuperResolutionParams p;
-    std::string method;
-    pnh_.param<std::string>("method", method, kinect3d::toString(p.method));
-    p.method = kinect3d::superResolutionMethodFromString(method);
-    std::ostringstream log;
-    kinect3d::ros_stage::loadParamTable(pnh_, kinect3d::superResolutionParamTable(p), log);
+    const std::string parameters = kinect3d::ros_stage::loadMethodParams(
+        pnh_, p, kinect3d::superResolutionMethodFromString, kinect3d::superResolutionParamTable, depth_encoding_);
     if (p.factor != 1 && p.factor != 2 && p.factor != 4)
       throw kinect3d::InputError("superres: parameter factor must be 1, 2 or 4 (got " + std::to_string(p.factor) + ")");
-    pnh_.param<std::string>("depth_encoding", depth_encoding_, "32FC1");
     params_ = p;
 
     pub_ = nh_.advertise<kinect3d::RGBDView>("superres", kinect3d::ros_conversions::kViewQueueSize);
@@ -44,7 +39,7 @@ class SuperresNode : public kinect3d::ros_stage::Stage {
     sub_ = nh_.subscribe("denoised", kinect3d::ros_conversions::kViewQueueSize, &SuperresNode::onView, this);
     depth_pub_ = nh_.advertise<sensor_msgs::Image>("superres/depth", 2);
     ROS_INFO_STREAM("superres: " << sub_.getTopic() << " -> " << pub_.getTopic() << " (debug " << depth_pub_.getTopic()
-                                 << "); method " << method << log.str() << ", depth_encoding " << depth_encoding_);
+                                 << "); " << parameters);
 
     diagnostics_ = std::make_unique<kinect3d::ros_stage::StageDiagnostics>(
         nh_, pnh_, "superres", "depth super-resolution", this, &SuperresNode::diagnose);

@@ -7,13 +7,15 @@
 //     (pipeline.launch.xml manager:=...): views then pass between them as shared pointers, unserialised;
 //   - its node executable: src/nodes/stage_main.cpp loads the same nodelet on its own (as `nodelet
 //     standalone` does), so a process per stage runs exactly the code of the nodelet;
-//   - the parameter table -> ROS parameters loop (loadParamTable), the diagnostics updater on the stage's
+//   - the parameter table -> ROS parameters loop (loadParamTable; with the `method` and `depth_encoding`
+//     parameters, loadMethodParams), the diagnostics updater on the stage's
 //     handles (StageDiagnostics); the view-in -> stage -> view-out guard and view accounting are
 //     ros/view_guard.h (ViewFlow);
 //   - Stage::finish(), called when the nodelet is unloaded or the process ends (Ctrl-C): modeling writes
 //     what it built.
 #include <memory>
 #include <ostream>
+#include <sstream>
 #include <string>
 #include <variant>
 
@@ -47,6 +49,25 @@ void loadParamTable(const ros::NodeHandle& pnh, const Table& table, std::ostream
         },
         ref.value);
   }
+}
+
+/// The start-up parameters of a stage whose parameters struct has a `method` (an enum with toString) and a
+/// parameter table, and which publishes views: the private ROS parameter `method` (default: toString of
+/// `params.method`), parsed by `parse_method` (a name it does not know is its InputError, so the stage does
+/// not start); every entry of `make_table(params)` (loadParamTable); and `depth_encoding` (default 32FC1)
+/// into `depth_encoding`. Returns "method M, name value, ..., depth_encoding E" for the stage's start-up line.
+template <class Params, class ParseMethod, class MakeTable>
+std::string loadMethodParams(const ros::NodeHandle& pnh, Params& params, ParseMethod parse_method, MakeTable make_table,
+                             std::string& depth_encoding) {
+  std::string method;
+  pnh.param<std::string>("method", method, toString(params.method));
+  params.method = parse_method(method);
+  std::ostringstream log;
+  log << "method " << method;
+  loadParamTable(pnh, make_table(params), log);
+  pnh.param<std::string>("depth_encoding", depth_encoding, "32FC1");
+  log << ", depth_encoding " << depth_encoding;
+  return log.str();
 }
 
 /// A stage's /diagnostics: one task (the stage's own diagnose method), named after the stage and
