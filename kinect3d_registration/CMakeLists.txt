@@ -15,6 +15,7 @@ add_library(kinect3d_registration
   src/rigid_ransac.cpp
   src/sift_icp.cpp
   src/sift_matcher.cpp
+  src/turntable_axis_refinement.cpp
   src/turntable_motion.cpp
 )
 target_include_directories(kinect3d_registration PUBLIC include ${KINECT3D_STAGE_INCLUDES})
@@ -41,6 +42,7 @@ if(CATKIN_ENABLE_TESTING)
     test/rigid_ransac_test.cpp
     test/sift_icp_test.cpp
     test/sift_matcher_test.cpp
+    test/turntable_axis_refinement_test.cpp
     test/turntable_motion_test.cpp
   )
   target_compile_definitions(kinect3d_registration_test PRIVATE KINECT3D_SHARED_DATA="${KINECT3D_SHARED_DATA}")

@@ -880,6 +880,50 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
   for (size_t k = 0; k < failed.size(); ++k)
     if (!active[failed[k]]) poses[failed[k]] = predictedPose(failed[k]);
 
+  // 5. The axis' position from the views far apart (Eq. A1).
+  if (turntable.enabled && G.refine_axis) {
+    std::vector<std::pair<int, int>> wide;
+    for (int i = 0; i < n; ++i) {
+      if (!active[i]) continue;
+      std::vector<std::pair<double, int>> candidates;  // (|angle - 90 deg|, view)
+      for (int j = 0; j < n; ++j) {
+        if (j == i || !active[j]) continue;
+        const double angle = relativeAngleDeg(poses[i], poses[j]);
+        if (angle >= G.axis_pair_min_angle_deg && angle <= G.axis_pair_max_angle_deg)
+          candidates.emplace_back(std::abs(angle - 90.0), j);
+      }
+      std::sort(candidates.begin(), candidates.end());
+      int taken = 0;
+      for (const auto& candidate : candidates) {
+        if (taken >= G.axis_pairs_per_view) break;
+        const int j = candidate.second;
+        if (mutualOverlap(i, j, poses[j].inverse() * poses[i]) < G.axis_pair_min_overlap) continue;
+        wide.emplace_back(i, j);
+        ++taken;
+      }
+    }
+    std::vector<ViewCloud::ConstPtr> clouds(n);
+    for (int i = 0; i < n; ++i) clouds[i] = views[i].cloud;
+    TurntableAxisRefinement axis_refinement(G.axis_refinement);
+    axis_refinement.setInputViews(clouds, cloud_search);
+    axis_refinement.compute(turntable.axis, turntable.angles, wide, result.axis_refinement);
+    if (result.axis_refinement.refined) {
+      // Every pose follows the axis (its own small deviation from the turntable kept), then the whole scan
+      // moves rigidly so that the fixed view keeps its pose (the object frame).
+      const TurntableAxis& moved = result.axis_refinement.axis;
+      auto follow = [&](int i) {
+        return Eigen::Matrix4d(turntablePose(moved, turntable.angles[i]) *
+                               turntablePose(turntable.axis, turntable.angles[i]).inverse());
+      };
+      const Eigen::Matrix4d gauge = follow(fixed).inverse();
+      for (int i = 0; i < n; ++i) poses[i] = gauge * follow(i) * poses[i];
+      turntable.axis.point = (gauge * moved.point.homogeneous()).head<3>();
+      turntable.axis.direction = gauge.topLeftCorner<3, 3>() * moved.direction;
+    }
+    result.motion_reason += "; " + result.axis_refinement.message;
+  }
+  phase("axis refinement");
+
   for (int i = 0; i < n; ++i) {
     if (!placed_by_step[i]) continue;
     ++from_step;

@@ -15,6 +15,7 @@ struct AlignmentOptions {
   std::string motion = toString(GlobalAlignmentParameters{}.motion);
   std::string robust_loss = "cauchy";
   std::string refine_views = GlobalAlignmentParameters{}.posegraph.refine_views ? "on" : "off";
+  std::string refine_axis = GlobalAlignmentParameters{}.posegraph.refine_axis ? "on" : "off";
   GlobalAlignmentParameters parameters;
 
   void add(po::options_description& options) {
@@ -48,6 +49,10 @@ struct AlignmentOptions {
          po::value(&p.posegraph.refinement.points_per_direction)
              ->default_value(p.posegraph.refinement.points_per_direction),
          "posegraph: refinement points per pair and direction (evenly subsampled)")  //
+        ("refine-axis", po::value(&refine_axis)->default_value(refine_axis),
+         "posegraph, turntable: the axis' position from views 40-140 deg apart (Eq. A1): on | off")  //
+        ("axis-pairs", po::value(&p.posegraph.axis_pairs_per_view)->default_value(p.posegraph.axis_pairs_per_view),
+         "posegraph, turntable: wide pairs per view for --refine-axis")  //
         ("overlap-distance", po::value(&p.loop.overlap_distance)->default_value(p.loop.overlap_distance),
          "m: a point overlaps a view with a point this close")  //
         ("min-overlap", po::value(&p.loop.min_overlap)->default_value(p.loop.min_overlap),
@@ -69,6 +74,11 @@ struct AlignmentOptions {
     if (refine_views != "on" && refine_views != "off")
       throw InputError("--refine-views '" + refine_views + "' is not one of on, off");
     p.posegraph.refine_views = refine_views == "on";
+    if (refine_axis != "on" && refine_axis != "off")
+      throw InputError("--refine-axis '" + refine_axis + "' is not one of on, off");
+    p.posegraph.refine_axis = refine_axis == "on";
+    if (p.posegraph.axis_pairs_per_view < 1)
+      throw InputError("--axis-pairs " + std::to_string(p.posegraph.axis_pairs_per_view) + " must be at least 1");
     if (p.posegraph.refinement.max_rounds < 1)
       throw InputError("--refine-rounds " + std::to_string(p.posegraph.refinement.max_rounds) + " must be at least 1");
     if (p.posegraph.refinement.points_per_direction < 10)

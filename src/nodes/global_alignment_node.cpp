@@ -64,10 +64,13 @@ class GlobalAlignmentNode : public kinect3d::ros_stage::Stage {
     pnh_.param("robust_loss", loss, loss);
     pnh_.param("refine_views", p.posegraph.refine_views, p.posegraph.refine_views);
     pnh_.param("refine_rounds", p.posegraph.refinement.max_rounds, p.posegraph.refinement.max_rounds);
+    pnh_.param("refine_axis", p.posegraph.refine_axis, p.posegraph.refine_axis);
+    pnh_.param("axis_pairs", p.posegraph.axis_pairs_per_view, p.posegraph.axis_pairs_per_view);
     pnh_.param("refine_points", p.posegraph.refinement.points_per_direction,
                p.posegraph.refinement.points_per_direction);
     if (p.posegraph.refinement.max_rounds < 1)
       throw kinect3d::InputError("global_alignment: refine_rounds must be >= 1");
+    if (p.posegraph.axis_pairs_per_view < 1) throw kinect3d::InputError("global_alignment: axis_pairs must be >= 1");
     if (p.posegraph.refinement.points_per_direction < 10)
       throw kinect3d::InputError("global_alignment: refine_points must be >= 10");
     p.method = kinect3d::parseGlobalMethod(method);
@@ -95,8 +98,10 @@ class GlobalAlignmentNode : public kinect3d::ros_stage::Stage {
                              << complete_sub_.getTopic() << " -> " << poses_pub_.getTopic() << "; settle_time "
                              << settle_time_ << " s, missing_timeout " << missing_timeout_ << " s, use_sift "
                              << use_sift_ << ", method " << method << ", motion " << motion << ", turntable_step_deg "
-                             << p.turntable_step_deg << ", neighbours " << p.posegraph.neighbours << ", robust_loss "
-                             << loss << ", overlap_distance " << p.loop.overlap_distance << ", min_overlap "
+                             << p.turntable_step_deg << ", neighbours " << p.posegraph.neighbours << ", refine_axis "
+                             << p.posegraph.refine_axis << ", axis_pairs " << p.posegraph.axis_pairs_per_view
+                             << ", refine_views " << p.posegraph.refine_views << ", robust_loss " << loss
+                             << ", overlap_distance " << p.loop.overlap_distance << ", min_overlap "
                              << p.loop.min_overlap << ", min_loop_fraction " << p.loop.min_loop_fraction
                              << ", max_iterations " << p.max_iterations << ", min_fitness " << p.min_fitness
                              << ", max_rmse " << p.max_rmse << ", max_correction_deg " << p.max_correction_deg

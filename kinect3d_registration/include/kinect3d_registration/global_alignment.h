@@ -32,7 +32,10 @@
 //      or, with a known step, takes its pose from the step (kFromStep);
 //   4. (refine_views) a joint multi-view refinement: every pose re-estimated at once from the raw overlaps
 //      (point-to-plane both ways, the SIFT pairs) of the pairs the graph kept, under the same motion model,
-//      rounds of fresh correspondences (multiview_refinement.h).
+//      rounds of fresh correspondences (multiview_refinement.h);
+//   5. (refine_axis, turntable mode) the axis' position from the surface shared by views 40-140 deg apart,
+//      which the step edges leave almost free (Eq. A1, turntable_axis_refinement.h); every pose follows
+//      the axis, the fixed view keeps its pose.
 //
 // Safeguards (ours, elch): a loop registration with implausible fitness or RMSE, or a correction larger than
 // max_correction_deg (drift of a scan that registered is a few degrees; more means the loop pair was
@@ -55,6 +58,7 @@
 #include "kinect3d_registration/rigid_ransac.h"
 #include "kinect3d_registration/sift_icp.h"
 #include "kinect3d_registration/sift_matcher.h"
+#include "kinect3d_registration/turntable_axis_refinement.h"
 
 namespace kinect3d {
 
@@ -120,6 +124,18 @@ struct PoseGraphAlignmentParameters {
   /// global alignment".
   bool refine_views = false;
   MultiViewRefinementParameters refinement;
+  /// 5. The turntable axis' position from wide-baseline pairs (Eq. A1, turntable_axis_refinement.h), in
+  /// turntable mode: each registered view against up to axis_pairs_per_view registered views that turned
+  /// axis_pair_min_angle_deg - axis_pair_max_angle_deg against it (those nearest 90 deg first) and overlap it
+  /// at least axis_pair_min_overlap (f of Algorithm 3.1 both ways, at the solved poses). On by default:
+  /// README "Benchmark: global alignment" (simulated bunny, 45 views: RMSE 0.83 -> 0.76 mm Kinect v1,
+  /// 0.94 -> 0.55 mm Kinect v2).
+  bool refine_axis = true;
+  int axis_pairs_per_view = 2;
+  double axis_pair_min_angle_deg = 40.0;
+  double axis_pair_max_angle_deg = 140.0;
+  double axis_pair_min_overlap = 0.15;
+  TurntableAxisRefinementParameters axis_refinement;
 };
 
 struct GlobalAlignmentParameters {
@@ -190,6 +206,8 @@ struct GlobalAlignmentResult {
   std::vector<char> edge_outlier;
   /// posegraph: the joint multi-view refinement (refine_views), when it ran.
   MultiViewRefinementResult refinement;
+  /// posegraph, turntable mode: the axis refinement (refine_axis), when it ran.
+  TurntableAxisRefinementResult axis_refinement;
   /// posegraph: wall milliseconds of each phase (loop detection, edges, solves, second chance).
   std::map<std::string, double> phase_milliseconds;
 };
