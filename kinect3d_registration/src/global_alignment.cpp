@@ -882,12 +882,14 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
 
   // 5. The axis' position from the views far apart (Eq. A1).
   if (turntable.enabled && G.refine_axis) {
+    // Registered views only: a view placed by the known step (an untextured surface of revolution) was not
+    // registered, and its surface cannot tell the axis' position from a tilt of the symmetry axis.
     std::vector<std::pair<int, int>> wide;
     for (int i = 0; i < n; ++i) {
-      if (!active[i]) continue;
+      if (!active[i] || placed_by_step[i]) continue;
       std::vector<std::pair<double, int>> candidates;  // (|angle - 90 deg|, view)
       for (int j = 0; j < n; ++j) {
-        if (j == i || !active[j]) continue;
+        if (j == i || !active[j] || placed_by_step[j]) continue;
         const double angle = relativeAngleDeg(poses[i], poses[j]);
         if (angle >= G.axis_pair_min_angle_deg && angle <= G.axis_pair_max_angle_deg)
           candidates.emplace_back(std::abs(angle - 90.0), j);
