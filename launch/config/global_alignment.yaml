@@ -11,7 +11,7 @@ robust_loss: cauchy              # posegraph edge loss: cauchy | huber | none
 refine_views: false              # posegraph: joint multi-view refinement of the solved poses from the raw overlaps
 refine_rounds: 6                 # posegraph: refinement rounds (fresh correspondences, one joint step) at most
 refine_points: 200               # posegraph: refinement points per pair and direction
-refine_axis: false               # posegraph, turntable: the axis' position from views 40-140 deg apart (Eq. A1)
+refine_axis: true                # posegraph, turntable: the axis' position from views 40-140 deg apart (Eq. A1)
 axis_pairs: 2                    # posegraph, turntable: wide pairs per view for refine_axis
 frames_topic: superres           # kinect3d/RGBDView whose colour gives the SIFT pairs of the loop edge
 use_sift: true                   # false: geometry only (no SIFT features extracted from frames_topic)

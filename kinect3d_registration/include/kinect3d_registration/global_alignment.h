@@ -127,12 +127,13 @@ struct PoseGraphAlignmentParameters {
   /// 5. The turntable axis' position from wide-baseline pairs (Eq. A1, turntable_axis_refinement.h), in
   /// turntable mode: each registered view against up to axis_pairs_per_view registered views that turned
   /// axis_pair_min_angle_deg - axis_pair_max_angle_deg against it (those nearest 90 deg first) and overlap it
-  /// at least axis_pair_min_overlap (f of Algorithm 3.1 both ways, at the solved poses). Off by default:
-  /// with the SIFT pairs' bias corrected (sift_matcher.h) it helps on Kinect v2 and hurts on Kinect v1,
-  /// whose surfaces carry their own camera-fixed error (bench alignment, model RMSE, off -> on: Kinect v2
-  /// bunny 45 views 0.692 -> 0.600 mm, obj_000009 0.702 -> 0.482, 15 views mug 0.783 -> 0.869; Kinect v1
-  /// bunny 45 views 0.595 -> 0.737, 15 views mug 0.878 -> 1.232; README "Benchmark: global alignment").
-  bool refine_axis = false;
+  /// at least axis_pair_min_overlap (f of Algorithm 3.1 both ways, at the solved poses). On by default: in
+  /// the default pipeline (denoised views, `kinect3d bench reconstruct`, 45 views, model RMSE off -> on)
+  /// bunny 0.478 -> 0.299 mm (Kinect v1), 0.502 -> 0.395 (Kinect v2), obj_000009 0.394 -> 0.229 / 0.557 ->
+  /// 0.357, obj_000001 0.428 -> 0.249 / 0.592 -> 0.287; on raw views (`bench alignment`, no denoising) it
+  /// hurts on Kinect v1 (bunny 45 views 0.595 -> 0.737), whose axial noise biases the geometry-only fit:
+  /// README "Benchmark: global alignment".
+  bool refine_axis = true;
   int axis_pairs_per_view = 2;
   double axis_pair_min_angle_deg = 40.0;
   double axis_pair_max_angle_deg = 140.0;
