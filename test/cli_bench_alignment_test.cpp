@@ -1,7 +1,8 @@
 // `kinect3d bench alignment` on one small scan (the textured box, 15 views, no model): one row per
 // method in the JSON, each with a status and an error per view, view 0 as the alignment anchor, the
 // pooled summary, and figures a correct run gives (every view of the box registers, no silent wrong pose,
-// global alignment no worse than the pairwise poses at the end of the turn).
+// global alignment no worse than the pairwise poses at the end of the turn); and the views denoised as
+// `kinect3d reconstruct` denoises them (--denoise-method).
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -84,6 +85,39 @@ TEST(CliBenchAlignment, OneScanGivesARowPerMethodWithPlausibleErrors) {
   for (const auto& s : doc["summary"])
     if (s["objects"] == "textured" && s["views"] == 15) pooled.insert(s["method"].get<std::string>());
   EXPECT_EQ(pooled.size(), kMethods.size());
+}
+
+// The views are denoised before registration as `kinect3d reconstruct` denoises them: by default with
+// the stage's method (trilateral), which gives the same poses as asking for it, and other poses than
+// the simulated views (--denoise-method none), in bench alignment and bench registration alike.
+TEST(CliBenchAlignment, DenoiseMethodDefaultsToReconstructsAndChangesTheViews) {
+  const std::string dir = kinect3d_test::scratchDir("cli_bench_alignment_denoise");
+  auto errors = [&](const std::string& bench, const std::string& extra, const std::string& name) {
+    const std::string methods =
+        bench == "alignment" ? " --textures textured --no-model --methods none" : " --distance 0.7 --methods ours";
+    const auto run = kinect3d_test::runCli("bench " + bench + " --objects box --views 10 --sensor kinect1" + methods +
+                                           extra + " --json " + dir + "/" + name + ".json");
+    EXPECT_EQ(run.status, 0) << run.output;
+    nlohmann::json doc;
+    std::ifstream(dir + "/" + name + ".json") >> doc;
+    EXPECT_EQ(doc["scans"].size(), 1u) << doc.dump(1);
+    const std::string method = extra.empty() ? "trilateral" : extra.substr(extra.rfind(' ') + 1);
+    EXPECT_EQ(doc["denoise_method"], method) << name;
+    EXPECT_NE(run.output.find("views denoised: " + method), std::string::npos) << run.output;
+    return doc["scans"][0][bench == "alignment" ? "rotation_error_deg" : "rotation_deg"];
+  };
+  for (const std::string bench : {"alignment", "registration"}) {
+    SCOPED_TRACE(bench);
+    const nlohmann::json by_default = errors(bench, "", bench + "_default");
+    const nlohmann::json trilateral = errors(bench, " --denoise-method trilateral", bench + "_trilateral");
+    const nlohmann::json raw = errors(bench, " --denoise-method none", bench + "_none");
+    ASSERT_EQ(by_default.size(), raw.size());
+    EXPECT_EQ(by_default, trilateral) << "the default is reconstruct's trilateral denoising";
+    EXPECT_NE(by_default, raw) << "denoised views register to other poses than the simulated ones";
+  }
+  const auto bad = kinect3d_test::runCli("bench alignment --denoise-method fancy --no-model");
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.output.find("unknown denoise method 'fancy'"), std::string::npos) << bad.output;
 }
 
 TEST(CliBenchAlignment, BadOptionsAreNamed) {

@@ -1,9 +1,11 @@
 // kinect3d bench alignment: global alignment (thesis 3.2.3 and issue 11's pose graph) on simulated
 // turntable scans with exact ground truth. For each sensor, view count, object and texture (textured:
 // the object's own colours or the procedural print; plain: one colour, TurntableSimulatorParams::plain)
-// the scan is registered once by IncrementalRegistration (the stage's defaults, or the register options
-// given), the AlignmentView list is built as ReconstructionPipeline::align builds it (registration's
-// clouds and SIFT features), and every method runs on that same input:
+// the views are denoised as `kinect3d reconstruct` denoises them (--denoise-method, by default the stage's
+// trilateral filter of ch. 4; none: registered as simulated), the scan is registered once by IncrementalRegistration
+// (the stage's defaults, or the register options given), the AlignmentView list is built as
+// ReconstructionPipeline::align builds it (registration's clouds and SIFT features), and every method runs on that same
+// input:
 //   none                  the pairwise poses (GlobalMethod::kNone)
 //   elch                  the thesis' loop closure + SLERP distribution (GlobalMethod::kElch)
 //   posegraph             the pose graph, free motion (kPoseGraph, MotionModel::kFree)
@@ -21,7 +23,8 @@
 // far apart the estimate and the truth put the view's cloud centroid). Rotation errors (median, max,
 // last view = the last view with a pose) are over views 1..N-1 with a pose. The model (ModelBuilder) of
 // the views with a pose is scored by ModelEvaluator against the simulator's reference surface, as
-// `kinect3d reconstruct` does (--no-model skips it). Times are CPU milliseconds of this process for the
+// `kinect3d reconstruct` does (the denoised views fused, its default --fusion-frames denoised; --no-model
+// skips it). Times are CPU milliseconds of this process for the
 // global step (incl. the baselines' correspondence search), wall milliseconds in the JSON.
 #include <algorithm>
 #include <chrono>
@@ -39,6 +42,7 @@
 #include "cli/alignment_options.h"
 #include "cli/bench.h"
 #include "cli/bench_turntable.h"
+#include "cli/denoise_options.h"
 #include "cli/json_file.h"
 #include "cli/pcl_alignment_baselines.h"
 #include "cli/pose_error.h"
@@ -297,6 +301,7 @@ int runBenchAlignment(int argc, char** argv) {
   std::string meshes = "../shared/data/meshes", views_list = "15,30", sensors = "kinect1",
               objects_list = "box,mug,plain-cylinder,bunny", textures_list = "textured,plain",
               methods_list = "none,elch,posegraph,posegraph+turntable,posegraph+step,pcl-elch,pcl-lum", json;
+  std::string denoise_method;
   double distance = 0.7;
   bool no_model = false, verbose = false;
   std::string all_methods;
@@ -318,6 +323,7 @@ int runBenchAlignment(int argc, char** argv) {
       ("no-model", po::bool_switch(&no_model), "skip the model and its RMSE (the slow part)")         //
       ("verbose", po::bool_switch(&verbose), "print every view's status and error for every method")  //
       ("json", po::value(&json), "write the results here");
+  addDenoiseMethodOption(options, denoise_method);
   RegistrationOptions stage;
   po::options_description stage_options("pairwise registration (the stage's options, as `kinect3d register`)");
   stage.add(stage_options, /*with_sensor=*/false);
@@ -331,7 +337,8 @@ int runBenchAlignment(int argc, char** argv) {
   po::variables_map vm;
   if (!parseOptions(argc, argv,
                     "bench alignment [--views 15,30,45,60,75] [--sensor kinect1,kinect2] [--objects all] "
-                    "[--textures textured,plain] [--meshes DIR] [--no-model] [--json OUT]",
+                    "[--textures textured,plain] [--denoise-method trilateral|none|...] [--meshes DIR] [--no-model] "
+                    "[--json OUT]",
                     options, pos, &vm))
     return 0;
   const std::vector<std::string> methods = splitList(methods_list), textures = splitList(textures_list);
@@ -353,6 +360,8 @@ int runBenchAlignment(int argc, char** argv) {
     view_counts.push_back(n);
   }
   if (!(distance > 0)) throw InputError("bench alignment: --distance must be > 0");
+  const DenoiseMethod denoise = denoiseMethodFromString(denoise_method);
+  std::printf("views denoised: %s (--denoise-method)\n", toString(denoise).c_str());
   const std::vector<BenchObject> objects = loadBenchObjects(splitList(objects_list), meshes, "bench alignment");
   PclAlignmentParameters pcl;
   // The methods set method, motion and step themselves; the rest is the align options'.
@@ -376,7 +385,8 @@ int runBenchAlignment(int argc, char** argv) {
           sim.distance = distance;
           sim.sensor = parseDepthSensorType(sensor);
           sim.plain = texture == "plain";
-          const BenchScan scan = simulateBenchScan(object, sim);
+          BenchScan scan = simulateBenchScan(object, sim);
+          denoiseBenchScan(scan, denoise, "bench alignment");
           const RegisteredScan reg = registerScan(scan, registration);
           const bool plain = texture == "plain" || object.name == "plain-cylinder";
           std::printf("%s %d views %s %s: pairwise registration %d/%d views (%.0f ms)\n", sensor.c_str(), views,
@@ -431,16 +441,18 @@ int runBenchAlignment(int argc, char** argv) {
   }
 
   std::printf(
-      "\nper object (rotation errors in degrees after aligning view 0 to its true pose; ms = CPU ms of "
-      "the global step)\n");
+      "\nper object (views denoised: %s; rotation errors in degrees after aligning view 0 to its true pose; ms = "
+      "CPU ms of the global step)\n",
+      toString(denoise).c_str());
   BenchTable detail(kRowHeader);
   for (const Row& r : rows) detail.add(rowCells(r));
   detail.print();
 
   // Pooled per sensor x views x object group x method.
   std::printf(
-      "\npooled (textured objects; plain = untextured objects other than the plain cylinder; "
-      "plain-cylinder)\n");
+      "\npooled (views denoised: %s; textured objects; plain = untextured objects other than the plain cylinder; "
+      "plain-cylinder)\n",
+      toString(denoise).c_str());
   BenchTable pooled({"sensor", "views", "objects", "method", "scans", "registered", "flagged", "silent", "rot_med",
                      "rot_max", "last_max", "rmse_mean", "rmse_max", "ms_med", "ms_max"});
   nlohmann::json summary = nlohmann::json::array();
@@ -555,6 +567,7 @@ int runBenchAlignment(int argc, char** argv) {
                        {"motion_reason", r.motion_reason}});
     }
     nlohmann::json doc = {{"distance_m", distance},
+                          {"denoise_method", toString(denoise)},
                           {"trajectory_alignment", "view 0 onto its true pose"},
                           {"silent_threshold", {{"deg", 2.0}, {"mm", 5.0}}},
                           {"model", !no_model},

@@ -13,7 +13,8 @@
 // Drift: error of the last view's pose in the object frame. Times are CPU milliseconds per pair of
 // this process (unaffected by other jobs on the machine; includes building the view's cloud), with
 // the ratio to plain ICP measured in the same run. The mask is the simulator's ground-truth mask:
-// this measures registration, not segmentation.
+// this measures registration, not segmentation. Every method sees the views denoised as `kinect3d
+// reconstruct` denoises them (--denoise-method, by default the stage's trilateral filter; none: as simulated).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -31,6 +32,7 @@
 
 #include "cli/bench.h"
 #include "cli/bench_turntable.h"
+#include "cli/denoise_options.h"
 #include "cli/json_file.h"
 #include "cli/pose_error.h"
 #include "cli/registration_options.h"
@@ -186,6 +188,7 @@ Summary summarise(const std::vector<const Row*>& rows) {
 int runBenchRegistration(int argc, char** argv) {
   std::string meshes = "../shared/data/meshes", views_list = "15,30,45,60,75", sensors = "kinect1,kinect2",
               objects_list = "box,mug,cylinder,plain-cylinder,bunny", methods_list = "ours,icp,fpfh+icp,open3d", json;
+  std::string denoise_method;
   double distance = 0.8;
   bool verbose = false;
   po::options_description options("bench registration options");
@@ -201,6 +204,7 @@ int runBenchRegistration(int argc, char** argv) {
       ("verbose", po::bool_switch(&verbose),
        "print every view of ours and fpfh+icp: coarse step, fit, error, status")  //
       ("json", po::value(&json), "write the results here");
+  addDenoiseMethodOption(options, denoise_method);
   // The stage's options (as `kinect3d register` and the node take them) configure `ours`.
   RegistrationOptions stage;
   po::options_description stage_options("ours: registration stage options");
@@ -210,10 +214,12 @@ int runBenchRegistration(int argc, char** argv) {
   po::variables_map vm;
   if (!parseOptions(argc, argv,
                     "bench registration [--meshes DIR] [--views 15,30,45,60,75] [--sensor kinect1,kinect2] "
-                    "[--json OUT]",
+                    "[--denoise-method trilateral|none|...] [--json OUT]",
                     options, pos, &vm))
     return 0;
   const std::vector<std::string> methods = splitList(methods_list);
+  const DenoiseMethod denoise = denoiseMethodFromString(denoise_method);
+  std::printf("views denoised: %s (--denoise-method)\n", toString(denoise).c_str());
   auto wants = [&](const std::string& m) { return std::find(methods.begin(), methods.end(), m) != methods.end(); };
 #ifndef KINECT3D_HAVE_OPEN3D
   if (wants("open3d")) std::fprintf(stderr, "bench registration: built without Open3D, skipping the open3d method\n");
@@ -237,6 +243,7 @@ int runBenchRegistration(int argc, char** argv) {
         sim.distance = distance;
         sim.sensor = parseDepthSensorType(sensor);
         BenchScan simulated = simulateBenchScan(object, sim);
+        denoiseBenchScan(simulated, denoise, "bench registration");
         Scan scan;
         scan.truth = simulated.truth;
         for (RGBDFrame& frame : simulated.frames) {
@@ -275,7 +282,8 @@ int runBenchRegistration(int argc, char** argv) {
   }
 
   // Summary over the textured objects (the plain cylinder is the fallback case, listed on its own).
-  std::printf("\nsummary (textured objects; plain-cylinder separately)\n");
+  std::printf("\nsummary (views denoised: %s; textured objects; plain-cylinder separately)\n",
+              toString(denoise).c_str());
   std::printf("%-8s %5s %-9s %-15s %7s %9s %9s %9s %9s %9s %9s %8s %7s %7s\n", "sensor", "views", "method", "objects",
               "ok%", "rot_med", "rot_p95", "t_med_mm", "t_p95_mm", "drift_deg", "drift_mm", "ms/pair", "x_icp",
               "silent");
@@ -342,6 +350,7 @@ int runBenchRegistration(int argc, char** argv) {
     }
     doc["scans"] = detail;
     doc["distance_m"] = distance;
+    doc["denoise_method"] = toString(denoise);
     writeJsonFile(json, doc, "benchmark JSON");
     std::printf("wrote %s\n", json.c_str());
   }

@@ -2,7 +2,8 @@
 // What the turntable benchmarks (`kinect3d bench registration`, `kinect3d bench alignment`) share: the
 // objects they scan -- the built-ins and the shared meshes, each with its units and up axis -- and a
 // simulated scan of one with its ground truth and ground-truth masks (the benchmarks measure
-// registration and alignment, not segmentation).
+// registration and alignment, not segmentation), and the views denoised as `kinect3d reconstruct` denoises
+// them before registration.
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +17,8 @@
 #include "kinect3d_capture/rgbd_frame.h"
 #include "kinect3d_capture/triangle_mesh.h"
 #include "kinect3d_capture/turntable_simulator.h"
+#include "kinect3d_denoise/depth_denoiser.h"
+#include "kinect3d_modeling/reconstruction_pipeline.h"
 
 namespace kinect3d::cli {
 
@@ -118,6 +121,31 @@ inline BenchScan simulateBenchScan(const BenchObject& object, TurntableSimulator
     scan.frames.push_back(std::move(view.frame));
   }
   return scan;
+}
+
+/// Every view of `scan` through the stages `kinect3d reconstruct` runs before registration
+/// (ReconstructionPipeline::prepare): the ground-truth masks are kept (segmentation auto segments only views
+/// without one), depth denoised by `method` (kNone: the views stay as simulated), no super-resolution. The
+/// views replace the simulated ones, so registration, the baselines and the model's fusion all see the
+/// denoised views (reconstruct's default --fusion-frames denoised). A view a stage refuses is an InputError
+/// naming it.
+inline void denoiseBenchScan(BenchScan& scan, DenoiseMethod method, const std::string& who) {
+  if (method == DenoiseMethod::kNone) return;
+  ReconstructionPipelineParameters params;
+  params.segmentation = SegmentationMode::kAuto;
+  params.denoiser.method = method;
+  params.superres.factor = 1;
+  params.kept_frame = KeptFrame::kNone;
+  const ReconstructionPipeline pipeline(params);
+  for (RGBDFrame& frame : scan.frames) {
+    PreparedView prepared;
+    pipeline.prepare(frame, prepared);
+    if (prepared.failed) {
+      throw InputError(who + ": view " + std::to_string(frame.view_id) + " (denoise " + toString(method) +
+                       "): " + prepared.outcome.status);
+    }
+    frame = std::move(prepared.frame);
+  }
 }
 
 }  // namespace kinect3d::cli

@@ -23,4 +23,13 @@ inline void addDenoiseOptions(po::options_description& options, DepthDenoiserPar
   }
 }
 
+/// --denoise-method: the denoise stage a command runs on every view before registration. Its default is the
+/// stage's (DepthDenoiserParams::method, the thesis' trilateral filter), so `kinect3d reconstruct` and the
+/// benchmarks that measure what it does start from the same views.
+inline void addDenoiseMethodOption(po::options_description& options, std::string& method) {
+  options.add_options()("denoise-method", po::value(&method)->default_value(toString(DepthDenoiserParams().method)),
+                        "depth denoising before registration: trilateral (thesis ch. 4), jbf, guided, bicubic, "
+                        "median, none");
+}
+
 }  // namespace kinect3d::cli

@@ -17,6 +17,7 @@
 
 #include "cli/alignment_options.h"
 #include "cli/command.h"
+#include "cli/denoise_options.h"
 #include "cli/json_file.h"
 #include "cli/plane_flatness_json.h"
 #include "cli/progress.h"
@@ -60,8 +61,6 @@ int runReconstruct(int argc, char** argv) {
       "out", po::value(&out)->required(), "output folder")(
       "segmentation", po::value(&segmentation)->default_value("auto"),
       "green-screen segmentation: auto (views without a mask), on, off")(
-      "denoise-method", po::value(&denoise_method)->default_value("trilateral"),
-      "depth denoising: trilateral (thesis ch. 4), jbf, guided, bicubic, median, none")(
       "superres-factor", po::value(&superres_factor)->default_value(1), "depth super-resolution: 1 (off), 2, 4")(
       "superres-method", po::value(&superres_method)->default_value("edge"), "edge, bicubic, jbu, guided")(
       "target", po::value(&target)->default_value("model"),
@@ -120,6 +119,7 @@ int runReconstruct(int argc, char** argv) {
       "reference", po::value(&reference)->default_value(""),
       "reference surface (PLY/OBJ, object frame, metres) to evaluate against; default: the views folder's "
       "reference.ply");
+  addDenoiseMethodOption(options, denoise_method);
   alignment_options.add(options);
   po::positional_options_description pos;
   pos.add("input", 1);
