@@ -31,13 +31,8 @@ const Scan& boxScan(bool noise) {
   if (!scan.clouds.empty()) return scan;
   scan.scene.shape = kinect3d_test::Shape::kBox;
   scan.scene.noise = noise;
-  const PartialCloudBuilder builder;
-  for (int i = 0; i < kViews; ++i) {
-    ViewCloud::Ptr cloud(new ViewCloud);
-    builder.compute(kinect3d_test::renderTurntableView(scan.scene, i * kStepDeg, i), *cloud);
-    scan.clouds.push_back(cloud);
-    scan.truth.push_back(scan.scene.pose(i * kStepDeg));
-  }
+  scan.clouds = kinect3d_test::turntableClouds(scan.scene, kViews);
+  for (int i = 0; i < kViews; ++i) scan.truth.push_back(scan.scene.pose(i * kStepDeg));
   for (int i = 0; i < kViews; ++i)
     for (int gap : {1, 2}) {
       MultiViewPair pair;

@@ -7,12 +7,14 @@
 #include <cstdint>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
 #include "kinect3d_capture/rgbd_frame.h"
 #include "kinect3d_registration/depth_noise_model.h"
+#include "kinect3d_registration/partial_cloud.h"
 
 namespace kinect3d_test {
 
@@ -196,6 +198,19 @@ inline kinect3d::RGBDFrame renderTurntableView(const TurntableScene& s, double s
 /// Rotation angle (degrees) of the error between two poses, and the translation error (metres) at
 /// `point` (view frame; the object centre): how far apart the two poses put the object. Measured at
 /// the camera origin instead, 0.1 deg of rotation would read as 1.4 mm at 0.8 m.
+/// The registration clouds (PartialCloudBuilder's defaults) of a full turn of `views` views, view i at
+/// turntable angle i * 360 / views, each rendered with its own noise (view id i).
+inline std::vector<kinect3d::ViewCloud::ConstPtr> turntableClouds(const TurntableScene& s, int views) {
+  const kinect3d::PartialCloudBuilder builder;
+  std::vector<kinect3d::ViewCloud::ConstPtr> clouds;
+  for (int i = 0; i < views; ++i) {
+    kinect3d::ViewCloud::Ptr cloud(new kinect3d::ViewCloud);
+    builder.compute(renderTurntableView(s, i * 360.0 / views, static_cast<uint32_t>(i)), *cloud);
+    clouds.push_back(cloud);
+  }
+  return clouds;
+}
+
 inline void poseError(const Eigen::Matrix4d& estimate, const Eigen::Matrix4d& truth, const Eigen::Vector3d& point,
                       double& rotation_deg, double& translation_m) {
   const Eigen::Matrix4d E = truth.inverse() * estimate;

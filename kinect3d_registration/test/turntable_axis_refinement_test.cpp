@@ -30,12 +30,9 @@ const Scan& boxScan(bool noise) {
   scan.scene.noise = noise;
   scan.axis.direction = scan.scene.axis();
   scan.axis.point = scan.scene.centre();
-  const PartialCloudBuilder builder;
+  scan.clouds = kinect3d_test::turntableClouds(scan.scene, kViews);
   for (int i = 0; i < kViews; ++i) {
-    ViewCloud::Ptr cloud(new ViewCloud);
-    builder.compute(kinect3d_test::renderTurntableView(scan.scene, i * kStepDeg, i), *cloud);
-    scan.clouds.push_back(cloud);
-    scan.searches.push_back(std::make_shared<const NearestNeighbourSearch>(*cloud));
+    scan.searches.push_back(std::make_shared<const NearestNeighbourSearch>(*scan.clouds[i]));
     scan.angles.push_back(-i * kStepDeg * M_PI / 180.0);  // the scene turns the object the other way
   }
   for (int i = 0; i < kViews; ++i)
