@@ -20,6 +20,7 @@
 #include "cli/denoise_options.h"
 #include "cli/json_file.h"
 #include "cli/plane_flatness_json.h"
+#include "cli/pose_error.h"
 #include "cli/progress.h"
 #include "kinect3d_capture/error.h"
 #include "kinect3d_capture/triangle_mesh.h"
@@ -35,11 +36,6 @@ namespace fs = std::filesystem;
 
 namespace kinect3d::cli {
 namespace {
-
-double rotationErrorDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
-  const double c = std::clamp(((a.transpose() * b).trace() - 1.0) / 2.0, -1.0, 1.0);
-  return std::acos(c) * 180.0 / M_PI;
-}
 
 double millisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -301,10 +297,10 @@ int runReconstruct(int argc, char** argv) {
         model_views.back().pose = u.truth->matrix();
       }
       if (u.truth) {
-        const double rot = rotationErrorDeg(u.truth->rotation(), p.pose.rotation());
-        const double trans = 1000.0 * (u.truth->translation() - p.pose.translation()).norm();
-        const double pairwise_rot =
-            rotationErrorDeg(u.truth->rotation(), outcome.registration.pose.topLeftCorner<3, 3>());
+        // At the camera centre (the view frame's origin), as the report has always given it.
+        const PoseError error = poseError(p.pose.matrix(), u.truth->matrix());
+        const double rot = error.rotation_deg, trans = error.translation_mm;
+        const double pairwise_rot = poseError(outcome.registration.pose, u.truth->matrix()).rotation_deg;
         u.json["rotation_error_deg"] = rot;
         u.json["translation_error_mm"] = trans;
         u.json["pairwise_rotation_error_deg"] = pairwise_rot;
