@@ -16,6 +16,7 @@ struct PairSums {
   Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
   Eigen::Vector2d b = Eigen::Vector2d::Zero();
   double weighted_squares = 0.0, weights = 0.0;
+  double turn_squares = 0.0, lever_squares = 0.0;  ///< of n . dX/dtheta p and |dX/dtheta p|, Huber-weighted
   int count = 0;
 };
 
@@ -78,6 +79,10 @@ void TurntableAxisRefinement::compute(const TurntableAxis& axis, const std::vect
           (relativePose(plus_u, angles[i], angles[j]) - relativePose(minus_u, angles[i], angles[j])) / (2.0 * eps);
       const Eigen::Matrix4d dXv =
           (relativePose(plus_v, angles[i], angles[j]) - relativePose(minus_v, angles[i], angles[j])) / (2.0 * eps);
+      const double eps_angle = 1e-4;  // radians
+      const Eigen::Matrix4d dXt = (relativePose(current, angles[i], angles[j] + eps_angle) -
+                                   relativePose(current, angles[i], angles[j] - eps_angle)) /
+                                  (2.0 * eps_angle);
       const ViewCloud& source = *clouds_[i];
       const ViewCloud& target = *clouds_[j];
       const size_t stride = std::max<size_t>(1, source.size() / std::max(1, P.points_per_pair));
@@ -97,6 +102,9 @@ void TurntableAxisRefinement::compute(const TurntableAxis& axis, const std::vect
         const double h = std::abs(r) <= P.huber_distance ? 1.0 : P.huber_distance / std::abs(r);
         s.A += h * J * J.transpose();
         s.b -= h * J * r;
+        const Eigen::Vector3d turn = (dXt * p).head<3>();  // the point's velocity as view j turns
+        s.turn_squares += h * nq.dot(turn) * nq.dot(turn);
+        s.lever_squares += h * turn.squaredNorm();
         s.weighted_squares += h * r * r;
         s.weights += h;
         ++s.count;
@@ -110,6 +118,21 @@ void TurntableAxisRefinement::compute(const TurntableAxis& axis, const std::vect
       total.weighted_squares += s.weighted_squares;
       total.weights += s.weights;
       total.count += s.count;
+      total.turn_squares += s.turn_squares;
+      total.lever_squares += s.lever_squares;
+    }
+    if (round == 1) {
+      result.turn_observability = total.lever_squares > 0 ? std::sqrt(total.turn_squares / total.lever_squares) : 0.0;
+      if (total.count >= P.min_correspondences && result.turn_observability < P.min_turn_observability) {
+        std::ostringstream why;
+        why << "the surface is close to one of revolution about the axis (turn observability "
+            << result.turn_observability << ", min " << P.min_turn_observability << "): axis kept";
+        result.message = why.str();
+        result.rms_before = result.rms_after =
+            total.weights > 0 ? std::sqrt(total.weighted_squares / total.weights) : 0.0;
+        result.correspondences = total.count;
+        return;
+      }
     }
     result.correspondences = total.count;
     const double rms = total.weights > 0 ? std::sqrt(total.weighted_squares / total.weights) : 0.0;
@@ -160,7 +183,8 @@ void TurntableAxisRefinement::compute(const TurntableAxis& axis, const std::vect
   std::ostringstream status;
   status << "axis moved by " << result.shift.norm() * 1000 << " mm from " << usable.size() << " wide pairs ("
          << result.correspondences << " correspondences, RMS " << result.rms_before * 1000 << " -> "
-         << result.rms_after * 1000 << " mm, " << result.rounds << " rounds)";
+         << result.rms_after * 1000 << " mm, " << result.rounds << " rounds, turn observability "
+         << result.turn_observability << ")";
   result.message = status.str();
 }
 

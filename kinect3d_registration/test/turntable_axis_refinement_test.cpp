@@ -21,12 +21,12 @@ struct Scan {
   std::vector<std::pair<int, int>> wide;  ///< Each view against the ones 90 and 120 deg on.
 };
 
-/// A 12-view scan of the synthetic box (30 deg steps) with its true turntable axis and angles.
-const Scan& boxScan(bool noise) {
-  static Scan scans[2];
-  Scan& scan = scans[noise ? 1 : 0];
+/// A 12-view scan of a synthetic shape (30 deg steps) with its true turntable axis and angles.
+const Scan& shapeScan(kinect3d_test::Shape shape, bool noise) {
+  static Scan scans[2][2];
+  Scan& scan = scans[shape == kinect3d_test::Shape::kBox ? 1 : 0][noise ? 1 : 0];
   if (!scan.clouds.empty()) return scan;
-  scan.scene.shape = kinect3d_test::Shape::kBox;
+  scan.scene.shape = shape;
   scan.scene.noise = noise;
   scan.axis.direction = scan.scene.axis();
   scan.axis.point = scan.scene.centre();
@@ -39,6 +39,9 @@ const Scan& boxScan(bool noise) {
     for (int gap : {3, 4}) scan.wide.emplace_back(i, (i + gap) % kViews);
   return scan;
 }
+
+/// The synthetic box's scan.
+const Scan& boxScan(bool noise) { return shapeScan(kinect3d_test::Shape::kBox, noise); }
 
 /// Distance (metres) of `axis` from the true axis line at the object's centre.
 double offAxis(const TurntableAxis& axis, const Scan& scan) {
@@ -77,6 +80,7 @@ TEST(TurntableAxisRefinement, RecoversAnAxisShiftedAcrossTheTurn) {
   EXPECT_LT(offAxis(result.axis, scan), 0.0001) << result.message;
   EXPECT_LT(result.rms_after, result.rms_before);
   EXPECT_EQ(result.pairs, 2 * kViews);
+  EXPECT_GT(result.turn_observability, 0.3);  // a box's faces see the turn
   // The direction is held; the point moves across the axis only.
   EXPECT_TRUE(result.axis.direction.isApprox(start.direction));
   EXPECT_NEAR(result.shift.dot(start.direction.normalized()), 0.0, 1e-12);
@@ -115,6 +119,22 @@ TEST(TurntableAxisRefinement, KeepsTheAxisWhenThePairsDoNotOverlapAtIt) {
   EXPECT_FALSE(result.refined) << result.message << " off " << offAxis(result.axis, scan);
   EXPECT_FALSE(result.message.empty());
   EXPECT_TRUE(result.axis.point.isApprox(start.point));
+}
+
+TEST(TurntableAxisRefinement, KeepsTheAxisOfASurfaceOfRevolutionAboutIt) {
+  // A cylinder standing on the axis: its normals are radial, so a turn moves no point off the surface and
+  // the fit would hang on the views' radial profiles (the guard's reason, min_turn_observability).
+  const Scan& scan = shapeScan(kinect3d_test::Shape::kCylinder, false);
+  const TurntableAxis start = shifted(scan, 0.0010, -0.0007);
+  TurntableAxisRefinement refinement;
+  refinement.setInputViews(scan.clouds, scan.searches);
+  TurntableAxisRefinementResult result;
+  refinement.compute(start, scan.angles, scan.wide, result);
+  EXPECT_FALSE(result.refined) << result.message;
+  EXPECT_LT(result.turn_observability, 0.05) << result.message;
+  EXPECT_NE(result.message.find("revolution"), std::string::npos) << result.message;
+  EXPECT_TRUE(result.axis.point.isApprox(start.point));
+  EXPECT_GT(result.correspondences, 0);
 }
 
 TEST(TurntableAxisRefinement, WithoutPairsTheAxisIsKept) {

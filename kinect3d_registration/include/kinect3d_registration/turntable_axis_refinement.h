@@ -20,8 +20,8 @@
 // p_k evenly sampled points of view i, q_k / n_k the nearest point of view j to X_ij p_k and its normal
 // (within max_distance, normals within max_normal_angle_deg), h_k a Huber weight at huber_distance.
 // Gauss-Newton on the two unknowns (Jacobian by central differences of X_ij in dc), correspondences found
-// again each round, until the step is below `tolerance` (or the axis is kept). Geometry only: the SIFT pairs' shared bias is what
-// moved the axis. Written here because no library refines one shared axis of a turntable model from
+// again each round, until the step is below `tolerance` (or the axis is kept). Geometry only: the SIFT pairs' shared
+// bias is what moved the axis. Written here because no library refines one shared axis of a turntable model from
 // point-to-plane pairs; the nearest neighbours are the project's NearestNeighbourSearch (FLANN).
 #include <string>
 #include <utility>
@@ -54,6 +54,14 @@ struct TurntableAxisRefinementParameters {
   /// The smaller eigenvalue of the 2x2 normal matrix over the larger one at least this: below, one direction
   /// of the shift is not seen by the pairs (a surface of revolution on the axis) and the axis is kept.
   double min_conditioning = 1e-3;
+  /// The surface must see a turn about the axis at least this much (TurntableAxisRefinementResult::
+  /// turn_observability), or the axis is kept. Why: on a surface of revolution about the axis (a cylinder,
+  /// a bottle) the wide pairs see the axis' position only through each view's radial profile, whose ends lie
+  /// at grazing incidence where the sensor's errors are largest, and the fit follows those errors. Measured
+  /// on the built-in textured cylinder, 45 views: observability 0.03-0.04 (Kinect v1 / v2), the refinement
+  /// moved the axis 0.87 mm and the model's RMSE went 0.348 -> 1.178 mm (Kinect v1, denoised); from the true
+  /// poses, Kinect v2 raw, the half-turn error went 0.75 -> 2.95 mm. Every other object measured: 0.30-0.69.
+  double min_turn_observability = 0.15;
   /// A shift larger than this (metres) is not a small bias the edges shared: the axis is kept.
   double max_shift = 0.01;
 };
@@ -64,6 +72,10 @@ struct TurntableAxisRefinementResult {
   Eigen::Vector3d shift = Eigen::Vector3d::Zero();  ///< dc, object frame (metres).
   int pairs = 0, rounds = 0, correspondences = 0;   ///< correspondences: of the last round.
   double rms_before = 0.0, rms_after = 0.0;         ///< Huber-weighted RMS of r_k (metres), first and last round.
+  /// How much the surface sees a turn about the axis (first round): the RMS over the correspondences of
+  /// n . d(X p)/d(theta_j) over the RMS of |d(X p)/d(theta_j)| (Huber-weighted), the normals' share along
+  /// the turn: 0 on a surface of revolution about the axis, 1 on facets facing along the turn.
+  double turn_observability = 0.0;
   std::string message;
 };
 
