@@ -37,6 +37,7 @@ add_executable(kinect3d_cli
   cli/evaluate_self_test.cpp
   cli/experiment_command.cpp
   cli/bench_reconstruct_command.cpp  # end-to-end speed and memory beside the KinectFusion-style baseline
+  cli/bench_fusion_command.cpp  # the model's error per stage at the ground-truth poses, signed
 )
 set_target_properties(kinect3d_cli PROPERTIES OUTPUT_NAME kinect3d)
 target_link_libraries(kinect3d_cli kinect3d_ros kinect3d_capture ${Boost_PROGRAM_OPTIONS_LIBRARY} ${catkin_LIBRARIES})

@@ -1,6 +1,7 @@
 // `kinect3d reconstruct | evaluate | experiment` as a batch user runs them: the model files (OBJ + MTL with
 // vertex colours), the report's per-stage timings and peak memory, the evaluation's alignment and the
 // experiment's tables and plots.
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -161,4 +162,35 @@ TEST(CliExperiment, WritesTheTablesAPlotAndJson) {
   EXPECT_TRUE(kinfu["diverged"].get<bool>()) << kinfu.dump();
   EXPECT_TRUE(kinfu["rmse_mm"].is_null()) << kinfu.dump();
   EXPECT_FALSE(a["diverged"].get<bool>()) << a.dump();
+}
+
+TEST(CliBenchFusion, MeasuresEachStageWithASignedErrorAndTheFitsOfAThinWallStayOnIt) {
+  // The mug at the true poses, ideal depth, 6 views: each stage's error, and the signed figure. The fused
+  // voxels lie on the surface; fitted across its 4 mm wall (every neighbour in the MLS, the old fit), MLS cut
+  // through the rim and walls (0.6-0.7 mm, inside on average), with the other side left out it stays on the
+  // surface.
+  const std::string dir = kinect3d_test::scratchDir("cli_bench_fusion");
+  double rmse[2] = {0, 0}, signed_mean[2] = {0, 0};
+  for (int mixed = 0; mixed < 2; ++mixed) {
+    const std::string json = dir + "/f" + std::to_string(mixed) + ".json";
+    const auto r = kinect3d_test::runCli("bench fusion --objects mug --sensor ideal --views 6 --json " + json +
+                                         (mixed ? " --mls-normal-agreement -1" : ""));
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("model rmse"), std::string::npos) << r.output;
+    const auto j = nlohmann::json::parse(slurp(json));
+    ASSERT_EQ(j["cells"].size(), 1u) << j.dump();
+    const auto& c = j["cells"][0];
+    EXPECT_EQ(c["fused_views"].get<int>(), 6) << c.dump();
+    for (const char* stage : {"fused", "model", "mesh"}) {
+      EXPECT_GT(c[stage]["points"].get<int>(), 1000) << stage << c.dump();
+      if (!mixed) EXPECT_LT(std::abs(c[stage]["signed_mean_mm"].get<double>()), 0.05) << stage << c.dump();
+    }
+    EXPECT_LT(c["fused"]["rmse_mm"].get<double>(), 0.35) << c.dump();
+    rmse[mixed] = c["model"]["rmse_mm"].get<double>();
+    signed_mean[mixed] = c["model"]["signed_mean_mm"].get<double>();
+  }
+  EXPECT_LT(rmse[0], 0.35);
+  EXPECT_GT(rmse[1], 1.5 * rmse[0]);
+  EXPECT_LT(signed_mean[1], signed_mean[0] - 0.05);  // the wall's two sides averaged: inside the outer one
+  EXPECT_NE(kinect3d_test::runCli("bench fusion --objects teapot").status, 0);
 }

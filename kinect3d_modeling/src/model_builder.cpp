@@ -323,6 +323,7 @@ void ModelBuilder::compute(const std::vector<ModelViewInput>& inputs, BuiltModel
         WeightedMlsParameters wp;
         wp.radius = model.mls_radius;
         wp.polynomial_order = P.mls_polynomial_order;
+        wp.min_normal_agreement = P.mls_normal_agreement;
         wp.threads = std::max(1, P.threads);
         WeightedMovingLeastSquares(wp).compute(cleaned, weights, *sample, *model.smoothed);
       } else {

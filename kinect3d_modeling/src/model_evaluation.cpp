@@ -19,13 +19,19 @@
 namespace kinect3d {
 namespace {
 
-// Area-uniform samples of the mesh surface (at least one per triangle corner set).
-pcl::PointCloud<pcl::PointXYZ>::Ptr sampleSurface(const TriangleMesh& mesh, double density, std::mt19937& rng) {
+// Area-uniform samples of the mesh surface (at least one per triangle corner set), then the vertices. With
+// `normals`, each sample's unit normal: its triangle's (counter-clockwise seen from outside), a vertex the
+// area-weighted sum of its triangles'.
+pcl::PointCloud<pcl::PointXYZ>::Ptr sampleSurface(const TriangleMesh& mesh, double density, std::mt19937& rng,
+                                                  std::vector<Eigen::Vector3f>* normals = nullptr) {
   auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   std::uniform_real_distribution<float> uniform(0.f, 1.f);
+  std::vector<Eigen::Vector3f> vertex_normals(normals ? mesh.vertices.size() : 0, Eigen::Vector3f::Zero());
+  if (normals) normals->clear();
   for (const Eigen::Vector3i& t : mesh.triangles) {
     const Eigen::Vector3f a = mesh.vertices[t[0]], b = mesh.vertices[t[1]], c = mesh.vertices[t[2]];
-    const double area = 0.5 * (b - a).cross(c - a).norm();
+    const Eigen::Vector3f cross = (b - a).cross(c - a);
+    const double area = 0.5 * cross.norm();
     const double expected = area * density;
     int n = static_cast<int>(expected);
     if (uniform(rng) < expected - n) ++n;
@@ -34,9 +40,18 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr sampleSurface(const TriangleMesh& mesh, doub
       if (u + v > 1.f) u = 1.f - u, v = 1.f - v;
       const Eigen::Vector3f p = a + u * (b - a) + v * (c - a);
       cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+      if (normals) normals->push_back(cross.norm() > 0 ? Eigen::Vector3f(cross.normalized()) : Eigen::Vector3f::Zero());
     }
+    if (normals)
+      for (int k = 0; k < 3; ++k) vertex_normals[t[k]] += cross;  // |cross| = 2 x area
   }
-  for (const Eigen::Vector3f& v : mesh.vertices) cloud->push_back(pcl::PointXYZ(v.x(), v.y(), v.z()));
+  for (size_t i = 0; i < mesh.vertices.size(); ++i) {
+    const Eigen::Vector3f& v = mesh.vertices[i];
+    cloud->push_back(pcl::PointXYZ(v.x(), v.y(), v.z()));
+    if (normals)
+      normals->push_back(vertex_normals[i].norm() > 0 ? Eigen::Vector3f(vertex_normals[i].normalized())
+                                                      : Eigen::Vector3f::Zero());
+  }
   return cloud;
 }
 
@@ -157,19 +172,25 @@ void ModelEvaluator::compute(const ViewCloud& model_in, const TriangleMesh& refe
   if (model_in.empty()) throw InputError("model evaluation: the model has no points");
   if (reference.vertices.empty()) throw InputError("model evaluation: the reference has no points");
   std::mt19937 rng(parameters_.seed);
+  std::vector<Eigen::Vector3f> surface_normals;  // per sample of `surface`; empty for a point reference
   const auto surface = reference.triangles.empty() ? [&] {
     auto c = pcl::make_shared<XyzCloud>();
     for (const Eigen::Vector3f& v : reference.vertices) c->push_back(pcl::PointXYZ(v.x(), v.y(), v.z()));
     return c;
   }()
-                                                   : sampleSurface(reference, parameters_.reference_density, rng);
+                                                   : sampleSurface(reference, parameters_.reference_density, rng,
+                                                                   &surface_normals);
   const NearestNeighbourSearch reference_tree(asViewCloud(*surface));
 
   result = ModelEvaluation();
   XyzCloud model_xyz_raw;
-  for (const ViewPoint& p : model_in) {
-    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))
+  std::vector<size_t> finite_index;  // model_in's index of each point of model_xyz_raw
+  for (size_t i = 0; i < model_in.size(); ++i) {
+    const ViewPoint& p = model_in[i];
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) {
       model_xyz_raw.push_back(pcl::PointXYZ(p.x, p.y, p.z));
+      finite_index.push_back(i);
+    }
   }
   if (model_xyz_raw.empty()) throw InputError("model evaluation: the model has no finite points");
   result.model_points = model_xyz_raw.size();
@@ -242,6 +263,42 @@ void ModelEvaluator::compute(const ViewCloud& model_in, const TriangleMesh& refe
   result.median_mm = 1000.0 * all_distances[all_distances.size() / 2];
   result.accuracy_mm = result.median_mm;
   result.p95_mm = 1000.0 * all_distances[std::min(all_distances.size() - 1, all_distances.size() * 95 / 100)];
+
+  // Signed error along the reference's normal: (p - s) . n of each model point p and its nearest reference
+  // sample s, n the normal of s's triangle, turned to agree with the model point's normal where the model has
+  // one (so a reference with inconsistently wound triangles reads the same; a model's normals face the cameras,
+  // out of the object). Positive = outside the surface. The nearest sample lies beside the foot of the
+  // perpendicular, not on it, so the unsigned distance carries the sampling's floor (~0.18 mm rms) while this
+  // projection does not (the tangential offset is dropped).
+  if (!surface_normals.empty()) {
+    std::vector<double> signed_distances(moved.size(), 0.0);
+    std::vector<uint8_t> has(moved.size(), 0);
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (int64_t i = 0; i < static_cast<int64_t>(moved.size()); ++i) {
+      int index = -1;
+      float d2 = 0.f;
+      const Eigen::Vector3f p = moved[i].getVector3fMap();
+      if (!reference_tree.nearest(p, index, d2) || index < 0) continue;
+      Eigen::Vector3f n = surface_normals[index];
+      if (!(n.squaredNorm() > 0)) continue;
+      const Eigen::Vector3f model_normal =
+          transforms[0].topLeftCorner<3, 3>().cast<float>() * model_in[finite_index[i]].getNormalVector3fMap();
+      if (model_normal.allFinite() && model_normal.dot(n) < 0) n = -n;
+      signed_distances[i] = (p - (*surface)[index].getVector3fMap()).dot(n);
+      has[i] = 1;
+    }
+    std::vector<double> s;
+    s.reserve(moved.size());
+    for (size_t i = 0; i < moved.size(); ++i)
+      if (has[i]) s.push_back(signed_distances[i]);
+    if (!s.empty()) {
+      double sum = 0, sum_sq = 0;
+      for (double d : s) sum += d, sum_sq += d * d;
+      result.signed_mean_mm = 1000.0 * sum / s.size();
+      result.signed_rms_mm = 1000.0 * std::sqrt(sum_sq / s.size());
+      result.signed_median_mm = 1000.0 * median(s);
+    }
+  }
 
   // Completeness: how much of the reference the model covers (reference samples -> model).
   const NearestNeighbourSearch model_tree(asViewCloud(moved));

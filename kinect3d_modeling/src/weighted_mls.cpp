@@ -72,8 +72,12 @@ void WeightedMovingLeastSquares::compute(const ViewCloud::ConstPtr& cloud, const
         Eigen::Vector3d c = Eigen::Vector3d::Zero();
         theta.resize(nn.size());
         int used = 0;
+        const Eigen::Vector3f qn_in = query.getNormalVector3fMap();
+        const bool filter_normals = P.min_normal_agreement > -1.0 && qn_in.allFinite() && qn_in.squaredNorm() > 0.5f;
         for (size_t j = 0; j < nn.size(); ++j) {
           theta[j] = weights[nn[j]] * std::exp(-d2[j] / h2);
+          if (filter_normals && !((*cloud)[nn[j]].getNormalVector3fMap().dot(qn_in) >= P.min_normal_agreement))
+            theta[j] = 0;
           if (!(theta[j] > 0)) continue;
           sw += theta[j];
           c += theta[j] * (*cloud)[nn[j]].getVector3fMap().cast<double>();

@@ -1,5 +1,6 @@
 #include "kinect3d_modeling/model_evaluation.h"
 
+#include <cmath>
 #include <functional>
 #include <random>
 
@@ -41,6 +42,30 @@ TEST(ModelEvaluation, RmseEqualsAKnownOffsetFromTheSurface) {
   EXPECT_NEAR(e.median_mm, 1.0, 0.05);
   EXPECT_GT(e.completeness, 0.95);  // points everywhere within 2 mm of the square
   EXPECT_EQ(e.sampled, 5000u);
+}
+
+TEST(ModelEvaluation, SignedErrorTellsPointsInsideFromPointsOutside) {
+  // The square's triangles wind counter-clockwise seen from +z: +z is outside. The unsigned figures of points
+  // 0.4 mm above and 0.4 mm below are the same; the signed mean and median have the offset's sign.
+  for (const float offset : {0.0004f, -0.0004f}) {
+    ModelEvaluation e;
+    ModelEvaluator().compute(pointsAbove(offset, 4000), square(), e);
+    EXPECT_NEAR(e.signed_mean_mm, 1000.0 * offset, 0.01) << offset;
+    EXPECT_NEAR(e.signed_median_mm, 1000.0 * offset, 0.01) << offset;
+    EXPECT_NEAR(e.signed_rms_mm, 0.4, 0.01) << offset;
+    EXPECT_GT(e.rmse_mm, 0.4);  // the nearest sample is beside the foot of the perpendicular: the floor adds
+  }
+  // A model whose normals face -z says -z is its outside: the same points 0.4 mm above read inside.
+  ViewCloud flipped = pointsAbove(0.0004f, 4000);
+  for (ViewPoint& p : flipped) p.normal_z = -1.f;
+  ModelEvaluation e;
+  ModelEvaluator().compute(flipped, square(), e);
+  EXPECT_NEAR(e.signed_mean_mm, -0.4, 0.01);
+  // A point reference has no normal: no signed figure.
+  TriangleMesh points = square();
+  points.triangles.clear();
+  ModelEvaluator().compute(pointsAbove(0.0004f, 100), points, e);
+  EXPECT_TRUE(std::isnan(e.signed_mean_mm));
 }
 
 TEST(ModelEvaluation, ExactSurfacePointsHaveSubMillimetreErrorAndPartialModelsLowCompleteness) {

@@ -105,6 +105,32 @@ TEST(WeightedMovingLeastSquares, ProjectsNoisyPointsOntoASphereWithRadialNormals
   EXPECT_LT(sum_out, 0.1 * sum_in);  // and far below the queries' own error
 }
 
+TEST(WeightedMovingLeastSquares, TheOtherSideOfAThinWallTakesNoPart) {
+  // A wall 3 mm thick (a mug's): its outer face z = 0 (normals +z) and inner face z = -3 mm (normals -z), both
+  // weighted alike, under a 5 mm radius. The outer face's fit stays on it; fitted with the inner face's points
+  // (every neighbour kept) it is pulled well into the wall.
+  auto cloud = pcl::make_shared<ViewCloud>();
+  for (int i = -20; i <= 20; ++i) {
+    for (int j = -20; j <= 20; ++j) {
+      cloud->push_back(point(0.0005 * i, 0.0005 * j, 0.0, Eigen::Vector3f(0, 0, 1)));
+      cloud->push_back(point(0.0005 * i, 0.0005 * j, -0.003, Eigen::Vector3f(0, 0, -1)));
+    }
+  }
+  const std::vector<float> weights(cloud->size(), 1.f);
+  const pcl::Indices centre = {static_cast<pcl::index_t>(2 * (20 * 41 + 20))};  // outer face at (0, 0)
+  WeightedMlsParameters p;
+  p.radius = 0.005;
+  ViewCloud kept, mixed;
+  WeightedMovingLeastSquares(p).compute(cloud, weights, centre, kept);
+  p.min_normal_agreement = -1;
+  WeightedMovingLeastSquares(p).compute(cloud, weights, centre, mixed);
+  ASSERT_EQ(kept.size(), 1u);
+  ASSERT_EQ(mixed.size(), 1u);
+  EXPECT_NEAR(kept[0].z, 0.f, 1e-6);
+  EXPECT_NEAR(kept[0].normal_z, 1.f, 1e-4);
+  EXPECT_LT(mixed[0].z, -0.001f);
+}
+
 TEST(WeightedMovingLeastSquares, OrdersZeroAndOneFitPlanesAndEveryPointIsAQueryByDefault) {
   auto cloud = pcl::make_shared<ViewCloud>();
   std::vector<float> weights;

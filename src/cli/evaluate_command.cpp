@@ -93,6 +93,8 @@ nlohmann::json toJson(const ModelEvaluation& e) {
           {"mean_mm", e.mean_mm},
           {"median_mm", e.median_mm},
           {"p95_mm", e.p95_mm},
+          {"signed_mean_mm", jsonNumber(e.signed_mean_mm)},
+          {"signed_median_mm", jsonNumber(e.signed_median_mm)},
           {"accuracy_mm", e.accuracy_mm},
           {"completeness_mm", e.completeness_median_mm},
           {"completeness_fraction", e.completeness},

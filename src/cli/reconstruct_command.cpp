@@ -84,6 +84,9 @@ int runReconstruct(int argc, char** argv) {
       "MLS radius (m); 0 = mls-footprints x the footprint, < 0 = no MLS")(
       "mls-footprints", po::value(&builder.mls_footprints)->default_value(builder.mls_footprints),
       "automatic MLS radius in sensor pixel footprints")(
+      "mls-normal-agreement", po::value(&builder.mls_normal_agreement)->default_value(builder.mls_normal_agreement),
+      "weighted MLS leaves out neighbours whose normal's cosine with the query's is below this (another surface: "
+      "a thin wall's other side); -1 keeps all")(
       "mls-weighted", po::value(&builder.mls_weighted)->default_value(builder.mls_weighted),
       "MLS weighs each fused point by its readings' summed 1 / sigma^2 (false: pcl::MovingLeastSquares, all alike)")(
       "mls-sample-voxels", po::value(&builder.mls_sample_voxels)->default_value(builder.mls_sample_voxels),

@@ -60,6 +60,9 @@ struct ModelBuilderParameters {
   /// fused point alike (the model then stops improving past ~15 views: the noise's tails fill the voxels
   /// around the surface with weak points that count as much as the strong ones).
   bool mls_weighted = true;
+  /// Weighted MLS leaves out neighbours whose normal is more than acos(this) from the query's (the other
+  /// side of a thin wall; WeightedMlsParameters::min_normal_agreement); <= -1 keeps all.
+  double mls_normal_agreement = 0.5;
   /// MLS fits (and so the model's points) at about one fused point per cell of this many fusion voxels; each
   /// fit still uses every fused point within the radius. Fused points lie in a shell about two voxels thick
   /// (the readings' noise), so fitting every one of them gives about twice the points a surface sampled once per

@@ -13,6 +13,7 @@
 // Beside eq. 3.7 it reports the usual multi-view-stereo figures (Knapitsch et al., "Tanks and Temples",
 // 2017): accuracy (median model -> reference distance), completeness (median reference -> model
 // distance) and, at each threshold tau, precision, recall and their harmonic mean, the F-score.
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,13 @@ struct ModelEvaluation {
   double mean_mm = 0;
   double median_mm = 0;
   double p95_mm = 0;
+  /// Signed distance of the model's points along the reference's normal (positive outside; the model's
+  /// points with the first trial's pose, each against its nearest reference sample's triangle plane): mean,
+  /// median and RMS (mm). A model that sits inside the true surface reads negative. NaN for a reference
+  /// without triangles.
+  double signed_mean_mm = NAN;
+  double signed_median_mm = NAN;
+  double signed_rms_mm = NAN;
   double completeness = 0;            ///< Fraction of reference samples within completeness_distance of the model.
   double accuracy_mm = 0;             ///< Median model -> reference distance.
   double completeness_median_mm = 0;  ///< Median reference -> model distance.

@@ -15,7 +15,14 @@
 // the heights f_i = n.(p_i - o) are fitted by a polynomial g(u, v) of the given order by weighted least
 // squares; the result is o + g(0, 0) n with the normal of g at (0, 0). Too few neighbours for the
 // polynomial (or a singular fit) fall back to the plane; a query with fewer than three neighbours is kept
-// as it is (normal and position unchanged).
+// as it is (normal and position unchanged). Neighbours facing another way than the query (min_normal_agreement)
+// belong to another surface (the other side of a thin wall) and take no part.
+//
+// What is left of the model's inward offset (README, "Signed error"): readings displaced along the normal by
+// their noise e cover the parallel surface's area A (1 + k1 e)(1 + k2 e), so per volume the noise shell of a
+// convex surface is denser inside, and a neighbourhood fixed in space (the radius search and the Gaussian)
+// holds more readings at e < 0 than at e > 0: the fit sits about -s^2 (k1 + k2) inside (s the readings'
+// noise). Not corrected here: adding back s^2 times the fit's curvature, tried, doubled a noisy plane's error.
 #include <vector>
 
 #include <pcl/types.h>
@@ -29,6 +36,13 @@ struct WeightedMlsParameters {
   double radius = 0.006;
   /// Order of g: 0 = the plane only, 1 = a tilted plane, 2 = quadric (the thesis' and PCL's default).
   int polynomial_order = 2;
+  /// Neighbours whose normal makes a cosine below this with the query's normal take no part (the query has
+  /// a normal, the neighbours' face the same side: the fused points' normals face the cameras, out of the
+  /// material). A thin wall's other side, 4 mm away under a 5.75-8.25 mm radius (the mug's rim and walls, a
+  /// handle), the far side of an ear, is another surface: fitted with it, the model cut through the wall
+  /// (mug, ideal depth: the fused points 0.23 mm rms, after MLS 0.69 mm). 0.5 = 60 degrees: a surface bends
+  /// less than that over the radius wherever the radius resolves it. <= -1 keeps every neighbour.
+  double min_normal_agreement = 0.5;
   /// Threads of the per-query fits.
   int threads = 2;
 };
