@@ -156,6 +156,10 @@ void TurntableAxisRefinement::compute(const TurntableAxis& axis, const std::vect
     }
     const Eigen::Vector2d step = total.A.ldlt().solve(total.b);
     shift += step;
+    {  // the shift against this round's fit: sqrt(dc^T A dc / s^2), s^2 the weighted residual variance
+      const double s2 = total.weighted_squares / std::max(1.0, total.weights);
+      result.shift_sigmas = std::sqrt(shift.dot(total.A * shift) / std::max(1e-30, s2));
+    }
     current.point = axis.point + shift.x() * u + shift.y() * v;
     result.rounds = round;
     if (shift.norm() > P.max_shift) {
@@ -184,7 +188,7 @@ void TurntableAxisRefinement::compute(const TurntableAxis& axis, const std::vect
   status << "axis moved by " << result.shift.norm() * 1000 << " mm from " << usable.size() << " wide pairs ("
          << result.correspondences << " correspondences, RMS " << result.rms_before * 1000 << " -> "
          << result.rms_after * 1000 << " mm, " << result.rounds << " rounds, turn observability "
-         << result.turn_observability << ")";
+         << result.turn_observability << ", " << result.shift_sigmas << " sigmas)";
   result.message = status.str();
 }
 

@@ -81,6 +81,7 @@ TEST(TurntableAxisRefinement, RecoversAnAxisShiftedAcrossTheTurn) {
   EXPECT_LT(result.rms_after, result.rms_before);
   EXPECT_EQ(result.pairs, 2 * kViews);
   EXPECT_GT(result.turn_observability, 0.3);  // a box's faces see the turn
+  EXPECT_GT(result.shift_sigmas, 10.0);  // 1.2 mm against a noise-free fit
   // The direction is held; the point moves across the axis only.
   EXPECT_TRUE(result.axis.direction.isApprox(start.direction));
   EXPECT_NEAR(result.shift.dot(start.direction.normalized()), 0.0, 1e-12);

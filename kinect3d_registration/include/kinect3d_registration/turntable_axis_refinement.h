@@ -76,6 +76,10 @@ struct TurntableAxisRefinementResult {
   /// n . d(X p)/d(theta_j) over the RMS of |d(X p)/d(theta_j)| (Huber-weighted), the normals' share along
   /// the turn: 0 on a surface of revolution about the axis, 1 on facets facing along the turn.
   double turn_observability = 0.0;
+  /// The shift in standard deviations of the last round's fit, sqrt(dc^T A dc / s^2) (A its normal matrix, s^2
+  /// its weighted residual variance); optimistic, as neighbouring residuals are correlated. Reported, not
+  /// gated on: at 45 views the models it improved had 3-21, and it hurt one at 4.9 (dragon, Kinect v2).
+  double shift_sigmas = 0.0;
   std::string message;
 };
 
