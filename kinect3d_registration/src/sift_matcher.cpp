@@ -110,10 +110,23 @@ void SiftFeatureMatcher::extract(const RGBDFrame& frame, SiftFeatures& features)
   }
 
   const CameraIntrinsics& k = frame.intrinsics;
+  // Each pixel's distance (pixels) to the nearest pixel off the object, for min_outline_distance_sizes.
+  cv::Mat outline_distance;
+  const double outline_sizes = parameters_.min_outline_distance_sizes;
+  if (outline_sizes > 0) {
+    const cv::Mat object =
+        frame.hasMask() ? cv::Mat(frame.mask > 0) : cv::Mat((frame.depth == frame.depth) & (frame.depth > 0.0f));
+    cv::distanceTransform(object, outline_distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  }
   for (size_t i = 0; i < keypoints.size(); ++i) {
     cv::KeyPoint kp = keypoints[i];
     kp.pt.x += static_cast<float>(roi.x);
     kp.pt.y += static_cast<float>(roi.y);
+    if (outline_sizes > 0) {
+      const int u = std::clamp(static_cast<int>(std::lround(kp.pt.x)), 0, frame.width() - 1);
+      const int v = std::clamp(static_cast<int>(std::lround(kp.pt.y)), 0, frame.height() - 1);
+      if (outline_distance.at<float>(v, u) < outline_sizes * kp.size) continue;
+    }
     double depth = 0.0, incidence = 1.0;
     if (!keypointDepth(frame, kp.pt.x, kp.pt.y, parameters_.max_depth_residual, depth, &incidence)) continue;
     features.keypoints.push_back(kp);

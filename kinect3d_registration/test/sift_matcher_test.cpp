@@ -307,3 +307,37 @@ TEST(SiftFeatureMatcher, KeypointsSitAtTheBlobCentresToAFewHundredthsOfAPixel) {
   EXPECT_NEAR(small_mean.x, 0.0, 0.05);
   EXPECT_NEAR(small_mean.y, 0.0, 0.05);
 }
+
+TEST(SiftFeatureMatcher, KeypointsOnTheObjectsOutlineAreDropped) {
+  // A plain square face (its corners and sides are SIFT structure: the outline) with two dark marks near its
+  // centre, on a darker background outside the mask.
+  RGBDFrame frame = blobView({{300.0, 240.0}, {340.0, 240.0}});
+  const cv::Rect face(250, 170, 140, 140);
+  frame.mask.setTo(0);
+  frame.mask(face).setTo(255);
+  frame.rgb.setTo(cv::Scalar(60, 60, 60), frame.mask == 0);
+  cv::Mat distance;
+  cv::distanceTransform(frame.mask > 0, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  auto outlineSizes = [&](const cv::KeyPoint& kp) {
+    return distance.at<float>(static_cast<int>(std::lround(kp.pt.y)), static_cast<int>(std::lround(kp.pt.x))) / kp.size;
+  };
+  SiftMatcherParameters keep;
+  keep.min_object_size_px = 0.0;
+  keep.min_outline_distance_sizes = 0.0;
+  SiftFeatures all;
+  SiftFeatureMatcher(keep).extract(frame, all);
+  const auto on_outline = std::count_if(all.keypoints.begin(), all.keypoints.end(),
+                                        [&](const cv::KeyPoint& kp) { return outlineSizes(kp) < 1.0; });
+  ASSERT_GT(on_outline, 0) << "the scene has no outline keypoints to drop";
+
+  SiftMatcherParameters p = keep;
+  p.min_outline_distance_sizes = SiftMatcherParameters().min_outline_distance_sizes;
+  ASSERT_EQ(p.min_outline_distance_sizes, 1.0);
+  SiftFeatures f;
+  SiftFeatureMatcher(p).extract(frame, f);
+  for (const cv::KeyPoint& kp : f.keypoints) EXPECT_GE(outlineSizes(kp), 1.0) << kp.pt << " size " << kp.size;
+  EXPECT_EQ(f.size() + on_outline, all.size());
+  int found = 0;
+  meanKeypointOffset(f, {{300.0, 240.0}, {340.0, 240.0}}, found);
+  EXPECT_EQ(found, 2);  // the marks on the face stay
+}
