@@ -791,9 +791,26 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
   std::vector<std::vector<PairOutcome>> second(failed.size());
   std::vector<Eigen::Matrix4d> predicted(failed.size());
   for (size_t k = 0; k < failed.size(); ++k) predicted[k] = predictedPose(failed[k]);
+  // Free motion predicts a view from registered views on both sides, or from one within
+  // max_free_extrapolation_views; otherwise it has no prediction to give the second chance.
+  std::vector<char> predictable(failed.size(), 1);
+  if (!turntable.enabled) {
+    for (size_t k = 0; k < failed.size(); ++k) {
+      const int f = failed[k];
+      bool before = false, after = false;
+      int nearest = n;
+      for (int i = 0; i < n; ++i)
+        if (active[i]) {
+          (i < f ? before : after) = true;
+          nearest = std::min(nearest, std::abs(i - f));
+        }
+      predictable[k] = (before && after) || nearest <= G.max_free_extrapolation_views;
+    }
+  }
   if (!step_axis_only) {
 #pragma omp parallel for schedule(dynamic)
     for (int k = 0; k < static_cast<int>(failed.size()); ++k) {
+      if (!predictable[k]) continue;
       const int f = failed[k];
       // Its nearest registered views at the predicted pose.
       std::vector<std::pair<double, int>> near;
@@ -819,7 +836,10 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
     poses[f] = predicted[k];
     bool joined_graph = false;
     std::string why = step_axis_only ? "no registered neighbour to register against"
-                                     : "no registered neighbour near its predicted pose";
+                      : predictable[k]
+                          ? "no registered neighbour near its predicted pose"
+                          : "free motion: no registered view on both sides or within " +
+                                std::to_string(G.max_free_extrapolation_views) + " views to predict its pose from";
     bool angle_undetermined = step_axis_only;
     for (const PairOutcome& o : second[k]) {
       if (o.ok) {

@@ -216,6 +216,28 @@ TEST(GlobalAlignment, PoseGraphGivesAFailedViewASecondChance) {
   EXPECT_LT(error(result.poses[6], scan, 6), 0.5) << result.status;
 }
 
+TEST(GlobalAlignment, FreeMotionPredictsAFailedViewOnlyNearItsRegisteredViews) {
+  // The last five views failed pairwise; free motion has no model to carry the scan past view 9, so only the
+  // views within max_free_extrapolation_views (2) of it get a second chance, at view 9's pose.
+  Scan scan = driftingScan("box", 0.0);
+  for (int i = 10; i < 15; ++i) scan.views[i].registered = false;
+  GlobalAlignmentParameters p;
+  p.motion = MotionModel::kFree;
+  ASSERT_EQ(p.posegraph.max_free_extrapolation_views, 2);
+  GlobalAlignmentResult result;
+  GlobalAlignment(p).compute(scan.views, result);
+  ASSERT_TRUE(result.aligned) << result.status;
+  for (int i = 12; i < 15; ++i) {
+    EXPECT_EQ(result.view_status[i], ViewPoseStatus::kFailed) << i << ": " << result.view_message[i];
+    EXPECT_NE(result.view_message[i].find("free motion: no registered view"), std::string::npos)
+        << result.view_message[i];
+  }
+  for (int i = 10; i < 12; ++i)
+    EXPECT_EQ(result.view_message[i].find("free motion: no registered view"), std::string::npos)
+        << i << ": " << result.view_message[i];
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(result.view_status[i], ViewPoseStatus::kRegistered) << i;
+}
+
 TEST(GlobalAlignment, PlainCylinderIsUndeterminedAndPlacedByAKnownStep) {
   // Nothing registers but view 0: every other view's angle is undetermined, and no pose is reported as
   // registered; with the known step (24 degrees) the poses come from it, about the object's own axis.

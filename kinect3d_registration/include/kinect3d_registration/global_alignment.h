@@ -116,6 +116,12 @@ struct PoseGraphAlignmentParameters {
   /// Second chance: the result must stay within this many turntable steps (or degrees in free mode,
   /// whichever is larger) of the predicted pose.
   double max_recovery_deviation_deg = 10.0;
+  /// Second chance, free motion: a failed view with registered views on one side only is predicted at the
+  /// nearest one's pose only when it is at most this many views away; farther, free motion predicts
+  /// nothing and the view stays failed. Why: that prediction assumes no motion, and a view registered from
+  /// it against a view far along the scan lands wherever the surfaces happen to fit (simulated untextured
+  /// mug, Kinect v1, 45 views, only view 0 registered: views 35 and 38 "recovered" 76 and 48 deg off).
+  int max_free_extrapolation_views = 2;
   /// 4. Joint multi-view refinement (multiview_refinement.h) of the solved graph's poses from the raw
   /// overlaps of every pair it joined (the edges the robust loss kept), with their SIFT pairs. Off by
   /// default: on `bench alignment` (Kinect v1, 11 textured objects) it moved the pooled errors both ways
