@@ -110,22 +110,30 @@ void SiftFeatureMatcher::extract(const RGBDFrame& frame, SiftFeatures& features)
   }
 
   const CameraIntrinsics& k = frame.intrinsics;
-  // Each pixel's distance (pixels) to the nearest pixel off the object, for min_outline_distance_sizes.
+  // Each pixel's distance (pixels) to the nearest pixel off the object, for min_outline_distance_sizes, on the
+  // object's bounding box grown by one pixel only: that ring is off the object, so every nearest pixel off it
+  // lies inside (the same distances as over the whole frame, at the cost of the object's area).
   cv::Mat outline_distance;
+  cv::Rect outline_box;
   const double outline_sizes = parameters_.min_outline_distance_sizes;
   if (outline_sizes > 0) {
     const cv::Mat object =
         frame.hasMask() ? cv::Mat(frame.mask > 0) : cv::Mat((frame.depth == frame.depth) & (frame.depth > 0.0f));
-    cv::distanceTransform(object, outline_distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+    outline_box = cv::boundingRect(object);
+    outline_box = cv::Rect(outline_box.x - 1, outline_box.y - 1, outline_box.width + 2, outline_box.height + 2) &
+                  cv::Rect(0, 0, frame.width(), frame.height());
+    cv::distanceTransform(object(outline_box), outline_distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
   }
   for (size_t i = 0; i < keypoints.size(); ++i) {
     cv::KeyPoint kp = keypoints[i];
     kp.pt.x += static_cast<float>(roi.x);
     kp.pt.y += static_cast<float>(roi.y);
     if (outline_sizes > 0) {
-      const int u = std::clamp(static_cast<int>(std::lround(kp.pt.x)), 0, frame.width() - 1);
-      const int v = std::clamp(static_cast<int>(std::lround(kp.pt.y)), 0, frame.height() - 1);
-      if (outline_distance.at<float>(v, u) < outline_sizes * kp.size) continue;
+      const int u = static_cast<int>(std::lround(kp.pt.x)) - outline_box.x,
+                v = static_cast<int>(std::lround(kp.pt.y)) - outline_box.y;
+      if (u < 0 || v < 0 || u >= outline_box.width || v >= outline_box.height ||
+          outline_distance.at<float>(v, u) < outline_sizes * kp.size)
+        continue;  // off the object's box: outside the object, at distance 0
     }
     double depth = 0.0, incidence = 1.0;
     if (!keypointDepth(frame, kp.pt.x, kp.pt.y, parameters_.max_depth_residual, depth, &incidence)) continue;
