@@ -256,6 +256,11 @@ namespace {
 struct PairOutcome {
   bool ok = false;
   bool degenerate = false;  ///< Registered, but one motion is left free (Eq. D1 below the minimum).
+  /// The SIFT pairs disagreed with a surface that fixes the pose by itself (max_feature_surface_chi2):
+  /// the surface's result, without information along the motion they disagree on (conflict_motion).
+  bool feature_conflict = false;
+  double feature_surface_chi2 = 0.0;
+  Eigen::Matrix<double, 6, 1> conflict_motion = Eigen::Matrix<double, 6, 1>::Zero();
   PoseGraphEdge edge;
   MultiViewPair pair;  ///< The pair with its SIFT pairs, for the multi-view refinement.
   SiftIcpResult icp;
@@ -461,6 +466,41 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
         have = true;
       }
     }
+    // The SIFT pairs against the surface alone (max_feature_surface_chi2): the surface-only ICP from the
+    // result, its move x (about its Hessian's centre, as an edge's residual) weighed by its information.
+    // Edges that may leave a motion free only (chain and neighbour edges): a loop or second-chance edge has no
+    // such fallback, and refusing it would cost the loop closure on a surface whose spin is nearly free (a
+    // textured cylinder's loop pair: its surface-only ICP spun it to chi^2 199 at a constraint just above
+    // the minimum).
+    if (allow_degenerate && !fs.empty() && G.max_feature_surface_chi2 > 0.0) {
+      SiftIcpParameters sp = icp_parameters;
+      sp.use_feature_term = false;
+      SiftIcp surface_icp(sp);
+      surface_icp.setInputSource(views[i].cloud);
+      surface_icp.setInputTarget(views[j].cloud, cloud_search[j]);
+      SiftIcpResult surface;
+      surface_icp.compute(out.icp.transform, surface);
+      if (surface.constraint_ratio >= G.min_constraint_ratio && surface.fitness >= P.min_fitness &&
+          surface.rmse <= P.max_rmse) {
+        const Eigen::Matrix4d move = surface.transform * out.icp.transform.inverse();
+        const Eigen::Matrix3d rotation = move.topLeftCorner<3, 3>();
+        const Eigen::AngleAxisd turn(rotation);
+        const Eigen::Vector3d& c = surface.hessian_centre;
+        Eigen::Matrix<double, 6, 1> x;
+        x << turn.angle() * turn.axis(), rotation * c + move.block<3, 1>(0, 3) - c;
+        const double sigma = std::max(G.min_sigma, surface.rmse);
+        out.feature_surface_chi2 = x.dot(surface.hessian * x) * G.effective_samples / (sigma * sigma);
+        if (out.feature_surface_chi2 > G.max_feature_surface_chi2) {
+          out.feature_conflict = true;
+          out.conflict_motion = x;
+          out.icp = surface;
+          out.sift_inliers = 0;
+          fs.clear();
+          ft.clear();
+          fsigma.clear();
+        }
+      }
+    }
     const SiftIcpResult& r = out.icp;
     std::ostringstream why;
     const bool constrained = r.constraint_ratio >= G.min_constraint_ratio || r.feature_inliers >= P.min_sift_inliers;
@@ -499,6 +539,13 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
       const double mlm = m.dot(lm);
       if (mlm > 0) out.edge.information -= lm * lm.transpose() / mlm;
     }
+    if (out.feature_conflict) {
+      // Which of the two measurements is right along the motion they disagree on is for the other edges to
+      // say: that motion is left free, as a degenerate edge's (the surface keeps the rest).
+      const Eigen::Matrix<double, 6, 1> lm = out.edge.information * out.conflict_motion;
+      const double mlm = out.conflict_motion.dot(lm);
+      if (mlm > 0) out.edge.information -= lm * lm.transpose() / mlm;
+    }
     return out;
   };
   // Mutual overlap of two views at the relative pose `source_to_target` (f of Algorithm 3.1 both ways).
@@ -517,8 +564,31 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
   std::map<std::pair<int, int>, MultiViewPair> edge_pairs;
   std::set<std::pair<int, int>> joined;
   int rejected_pairs = 0;
-  std::string first_rejection;
-  // verify: the pair must agree with the current poses to within max_edge_disagreement_deg.
+  std::string first_rejection, first_conflict;
+  // Edges whose SIFT pairs disagreed with their surface (max_feature_surface_chi2), with the turn (degrees)
+  // between the two.
+  std::vector<std::pair<PoseGraphEdge, double>> conflicts;
+  auto noteConflict = [&](const PairOutcome& o) {
+    if (!o.ok || !o.feature_conflict) return;
+    conflicts.emplace_back(o.edge, o.conflict_motion.head<3>().norm() * 180.0 / M_PI);
+    ++result.feature_conflict_edges;
+    if (first_conflict.empty()) {
+      std::ostringstream what;
+      what << "view " << views[o.edge.source].view_id << " against " << views[o.edge.target].view_id << ", chi^2 "
+           << o.feature_surface_chi2;
+      first_conflict = what.str();
+    }
+  };
+  // verify: the pair must agree with the current poses to within max_edge_disagreement_deg, plus, when it
+  // spans (in scanning order) edges whose SIFT pairs disagreed with their surface, the turns they disagreed
+  // by: the current poses know those edges' turns no better.
+  auto allowedDisagreement = [&](int i, int j) {
+    double allowed = G.max_edge_disagreement_deg;
+    for (const auto& [e, turn] : conflicts)
+      if (std::min(i, j) <= std::min(e.source, e.target) && std::max(i, j) >= std::max(e.source, e.target))
+        allowed += turn;
+    return allowed;
+  };
   auto addEdges = [&](const std::vector<std::pair<int, int>>& pairs, bool global, bool loop, bool verify) {
     std::vector<PairOutcome> outcomes(pairs.size());
 #pragma omp parallel for schedule(dynamic)
@@ -531,16 +601,18 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
         outcomes[k].why = "mutual overlap below the loop edge's minimum";
       }
       const double disagreement = rotationDeg(outcomes[k].icp.transform.inverse() * current);
-      if (outcomes[k].ok && verify && disagreement > G.max_edge_disagreement_deg) {
+      const double allowed = verify ? allowedDisagreement(i, j) : 0.0;
+      if (outcomes[k].ok && verify && disagreement > allowed) {
         outcomes[k].ok = false;
         std::ostringstream why;
-        why << "disagrees with the graph by " << disagreement << " deg (max " << G.max_edge_disagreement_deg << ")";
+        why << "disagrees with the graph by " << disagreement << " deg (max " << allowed << ")";
         outcomes[k].why = why.str();
       }
     }
     int added = 0;
     for (size_t k = 0; k < pairs.size(); ++k) {
       joined.insert(std::minmax(pairs[k].first, pairs[k].second));
+      noteConflict(outcomes[k]);
       if (!outcomes[k].ok) {
         ++rejected_pairs;
         if (first_rejection.empty())
@@ -604,6 +676,36 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
       !joined.count(std::minmax(result.loop.start, result.loop.end)))
     result.loop_edges += addEdges({{result.loop.end, result.loop.start}}, true, true, false);
   phase("loop edge");
+  // A chain edge whose SIFT pairs disagreed with its surface leaves the motion they disagree on free. With a
+  // loop edge the loop fixes it; without one the first solve would take it from the pairwise poses, the very
+  // ones the SIFT pairs made: the graph starts from the chain edges instead (each view where its chain edge
+  // puts it against the one before, the surface's word where they disagreed), and the neighbour edges,
+  // verified against that start, have the last word.
+  if (!conflicts.empty() && result.loop_edges == 0 && !step_axis_only) {
+    std::map<int, const PoseGraphEdge*> chain;
+    for (const PoseGraphEdge& e : edges) chain[e.source] = &e;  // only chain edges so far
+    const std::vector<Eigen::Matrix4d> pairwise = poses;
+    for (int i = 0, previous = -1; i < n; ++i) {
+      if (!active[i]) continue;
+      if (previous >= 0) {
+        const auto it = chain.find(i);
+        poses[i] = it != chain.end() && it->second->target == previous
+                       ? Eigen::Matrix4d(poses[previous] * it->second->transform)
+                       : Eigen::Matrix4d(poses[previous] * pairwise[previous].inverse() * pairwise[i]);
+      }
+      previous = i;
+    }
+    if (turntable.enabled) {
+      TurntableFit refit;
+      std::vector<Eigen::Matrix4d> registered_poses;
+      for (int i : fit_index) registered_poses.push_back(poses[i]);
+      TurntableFitter(G.turntable).compute(registered_poses, centre, refit);
+      if (refit.valid) {
+        turntable.axis = refit.axis;
+        for (size_t k = 0; k < fit_index.size(); ++k) turntable.angles[fit_index[k]] = refit.angles[k];
+      }
+    }
+  }
   // The thesis' SLERP distribution (eqs. 3.3-3.4) of the loop edge's correction is the graph's start.
   if (result.loop_edges > 0) {
     const PoseGraphEdge& loop = edges.back();
@@ -843,6 +945,7 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
     bool angle_undetermined = step_axis_only;
     for (const PairOutcome& o : second[k]) {
       if (o.ok) {
+        noteConflict(o);
         edges.push_back(o.edge);
         if (G.refine_views) edge_pairs[{o.edge.source, o.edge.target}] = o.pair;
         joined_graph = true;
@@ -974,6 +1077,10 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
          << " failed views recovered";
   if (undetermined) status << ", " << undetermined << " with the angle undetermined";
   if (from_step) status << ", " << from_step << " placed by the known step";
+  if (result.feature_conflict_edges > 0)
+    status << "; " << result.feature_conflict_edges << " edges whose SIFT pairs disagree with their surface, the "
+           << "motion they disagree on left to the other edges (first: " << first_conflict << ", max "
+           << G.max_feature_surface_chi2 << ")";
   if (rejected_pairs > 0)
     status << "; " << rejected_pairs << " pairs did not register (first: " << first_rejection << ")";
   if (!result.refinement.status.empty()) status << "; multi-view refinement " << result.refinement.status;

@@ -5,6 +5,7 @@
 
 #include "kinect3d_capture/builtin_objects.h"
 #include "kinect3d_capture/turntable_simulator.h"
+#include "kinect3d_test/shared_data.h"
 #include "synthetic_turntable.h"
 
 using namespace kinect3d;
@@ -19,10 +20,11 @@ struct Scan {
 
 /// A simulated 15-view Kinect v1 scan whose poses carry the drift of pairwise registration: each view
 /// turned a further `drift_deg` about a tilted axis through the object.
-Scan driftingScan(const std::string& object, double drift_deg, bool with_frames = true) {
+Scan driftingScan(const TriangleMesh& object, const std::string& up_axis, double drift_deg, bool with_frames = true) {
   TurntableSimulatorParams sim;
   sim.views = 15;
-  const TurntableSimulator simulator(makeBuiltinObject(object), sim);
+  sim.up_axis = up_axis;
+  const TurntableSimulator simulator(object, sim);
   const PartialCloudBuilder builder;
   Scan scan;
   scan.centre = Eigen::Vector3d(0, 0, sim.distance);
@@ -49,6 +51,10 @@ Scan driftingScan(const std::string& object, double drift_deg, bool with_frames 
     scan.truth.push_back(view.pose.matrix());
   }
   return scan;
+}
+
+Scan driftingScan(const std::string& object, double drift_deg, bool with_frames = true) {
+  return driftingScan(makeBuiltinObject(object), TurntableSimulatorParams{}.up_axis, drift_deg, with_frames);
 }
 
 GlobalAlignmentParameters elch() {
@@ -334,4 +340,85 @@ TEST(GlobalAlignment, PoseGraphBlamesTheChainEdgesTheTurntableBendsNotTheLoop) {
   EXPECT_TRUE(loop_edge) << result.status;
   for (int i = 0; i < 15; ++i)
     if (i != 4) EXPECT_LT(error(result.poses[i], scan, i), 0.5) << "view " << i << ": " << result.status;
+}
+
+TEST(GlobalAlignment, SiftPairsThatDisagreeWithASurfaceThatFixesThePoseDoNotDecideIt) {
+  // A bunny scan with exact poses. The chain edge whose surface fixes the pose best by itself gets SIFT pairs
+  // that are not on the surface: 16 keypoints of its target view that, as shading fixed to the light does,
+  // turned 3 degrees less than the bunny in its source view. They agree with each other (a RANSAC
+  // consensus), so they pull the edge's turn short and make it look certain; the surface-only ICP from that
+  // result moves it back far beyond the surface's own uncertainty, so the edge is the surface's, with the
+  // turn they disagree on left to the other edges.
+  KINECT3D_REQUIRE_SHARED_DATA("meshes/bun_zipper.ply");
+  Scan scan = driftingScan(loadMesh(kinect3d_test::sharedData("meshes/bun_zipper.ply")), "y", 0.0);
+  int source = -1;
+  double best = 0.0;
+  for (int i = 1; i < 15; ++i) {
+    SiftIcpParameters surface_only;
+    surface_only.use_feature_term = false;
+    SiftIcp icp(surface_only);
+    icp.setInputSource(scan.views[i].cloud);
+    icp.setInputTarget(scan.views[i - 1].cloud);
+    SiftIcpResult r;
+    icp.compute(scan.truth[i - 1].inverse() * scan.truth[i], r);
+    if (r.constraint_ratio > best) best = r.constraint_ratio, source = i;
+  }
+  ASSERT_GE(best, 0.02) << "no pair of views whose surface fixes the pose by itself";
+  const int target = source - 1;
+  TurntableFit fit;
+  TurntableFitter().compute(scan.truth, scan.centre, fit);
+  ASSERT_TRUE(fit.valid);
+  const SiftFeatures& all = *scan.views[target].features;
+  ASSERT_GE(all.size(), 16u);
+  auto target_features = std::make_shared<SiftFeatures>();
+  target_features->descriptors = cv::Mat(0, all.descriptors.cols, all.descriptors.type());
+  target_features->focal_px = all.focal_px;
+  for (size_t k = 0; k < all.size() && target_features->size() < 16; k += all.size() / 16) {
+    target_features->keypoints.push_back(all.keypoints[k]);
+    target_features->descriptors.push_back(all.descriptors.row(static_cast<int>(k)));
+    target_features->points.push_back(all.points[k]);
+    target_features->incidence.push_back(all.incidence[k]);
+  }
+  auto source_features = std::make_shared<SiftFeatures>(*target_features);
+  source_features->descriptors = target_features->descriptors.clone();
+  // target view -> object, turned back by 3 of the turntable's 24 degrees, -> source view
+  const Eigen::Matrix4d short_turn =
+      scan.truth[source].inverse() * turntablePose(fit.axis, -3.0 * M_PI / 180.0).matrix() * scan.truth[target];
+  for (Eigen::Vector3f& x : source_features->points) x = (short_turn.cast<float>() * x.homogeneous()).head<3>();
+  scan.views[target].features = target_features;
+  scan.views[source].features = source_features;
+
+  auto edgeError = [&](const GlobalAlignmentResult& result) {
+    for (const PoseGraphEdge& e : result.graph_edges)
+      if (e.source == source && e.target == target) {
+        const Eigen::Matrix4d truth = scan.truth[target].inverse() * scan.truth[source];
+        return Eigen::AngleAxisd(Eigen::Matrix3d((e.transform * truth.inverse()).topLeftCorner<3, 3>())).angle() *
+               180.0 / M_PI;
+      }
+    return -1.0;
+  };
+  auto worst = [&](const GlobalAlignmentResult& result) {
+    double w = 0.0;
+    for (int i = 0; i < 15; ++i) w = std::max(w, error(result.poses[i], scan, i));
+    return w;
+  };
+  GlobalAlignmentParameters off;
+  off.posegraph.max_feature_surface_chi2 = 0.0;
+  GlobalAlignmentResult kept;
+  GlobalAlignment(off).compute(scan.views, kept);
+  ASSERT_TRUE(kept.aligned) << kept.status;
+  EXPECT_EQ(kept.feature_conflict_edges, 0);
+  // Without the check the edge keeps the pairs' short turn (measured: 2.9 deg) and so do the poses (2.2).
+  EXPECT_GT(edgeError(kept), 2.0) << "edge " << source << " -> " << target << ": " << kept.status;
+  EXPECT_GT(worst(kept), 1.5) << kept.status;
+
+  GlobalAlignmentResult result;
+  GlobalAlignment().compute(scan.views, result);
+  ASSERT_TRUE(result.aligned) << result.status;
+  EXPECT_EQ(result.feature_conflict_edges, 1) << result.status;
+  EXPECT_NE(result.status.find("SIFT pairs disagree with their surface"), std::string::npos) << result.status;
+  const double edge = edgeError(result);
+  EXPECT_GE(edge, 0.0) << "no edge " << source << " -> " << target << ": " << result.status;
+  EXPECT_LT(edge, 1.0) << result.status;
+  EXPECT_LT(worst(result), 1.0) << result.status;  // measured 0.77
 }

@@ -35,6 +35,10 @@ struct AlignmentOptions {
         ("max-edge-disagreement-deg",
          po::value(&p.posegraph.max_edge_disagreement_deg)->default_value(p.posegraph.max_edge_disagreement_deg),
          "posegraph: a neighbour edge that disagrees with the first solve by more is refused")  //
+        ("max-feature-surface-chi2",
+         po::value(&p.posegraph.max_feature_surface_chi2)->default_value(p.posegraph.max_feature_surface_chi2),
+         "posegraph: an edge whose SIFT pairs move it this far (chi^2) from where a surface that fixes the pose "
+         "alone puts it is the surface's (0 = off)")  //
         ("max-edge-bend-deg", po::value(&p.posegraph.max_edge_bend_deg)->default_value(p.posegraph.max_edge_bend_deg),
          "posegraph: a loop edge whose first solve bends a chain edge by more is dropped (unless the turntable "
          "prior bends it as far without the loop: then the chain edge is down-weighted)")  //

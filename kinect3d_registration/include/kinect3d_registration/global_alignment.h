@@ -109,6 +109,20 @@ struct PoseGraphAlignmentParameters {
   /// overlap, a repeated texture) and is refused: the robust loss bounds a wrong edge's cost, but a dozen
   /// of them still pull the turn.
   double max_edge_disagreement_deg = 2.0;
+  /// An edge's SIFT pairs must agree with its surface where the surface fixes the pose by itself. The edge
+  /// is registered again from its result without them; when that surface-only ICP is constrained (Eq. D1 at
+  /// least min_constraint_ratio) and moves the pose by a chi^2 x^T Lambda x above this (x the move, Lambda
+  /// the surface-only information, as an edge's), the pairs and the surface are two measurements that do
+  /// not agree, and the edge is the surface's (its SIFT pairs dropped). Why: on an untextured object the
+  /// pairs are shading, fixed to the light, not to the surface, and a dozen of them that agree pull a
+  /// step short and make it look certain (constraint 0.12-0.22 against the surface's 0.01-0.08), past
+  /// every gate: untextured obj_000005, Kinect v2, 45 views, the chain edges with 12-16 SIFT pairs turned
+  /// 1.2-3.3 deg short at chi^2 37-113, the surface alone 0.1-0.9 deg from the truth, and the wrong
+  /// chain then refused the right neighbour and loop edges as disagreeing with it (29 views 2-15 deg
+  /// off, none flagged). Textured objects' SIFT pairs are on marks that move with the surface: chi^2 <=
+  /// 13.5 where the surface is constrained (README "Benchmark: global alignment"). 22.5 is chi^2 of 6
+  /// degrees of freedom at p = 0.001; 0 = off.
+  double max_feature_surface_chi2 = 22.5;
   /// Edge ICP: source points per iteration (evenly subsampled), and iterations (the edges start from
   /// registered poses, a few steps from their optimum).
   int max_source_points = 800;
@@ -208,6 +222,9 @@ struct GlobalAlignmentResult {
   TurntableAxis axis;
   std::vector<double> angles_deg;  ///< Turntable angle per view (turntable mode).
   int edges = 0, loop_edges = 0, outlier_edges = 0, recovered_views = 0;
+  /// posegraph: edges registered by their surface alone because their SIFT pairs disagreed with it
+  /// (max_feature_surface_chi2).
+  int feature_conflict_edges = 0;
   /// posegraph: the graph's edges as last solved (indices into the input), with each edge's chi^2 at the
   /// solution and whether the robust loss took it for an outlier (PoseGraphSummary), for reports.
   std::vector<PoseGraphEdge> graph_edges;
