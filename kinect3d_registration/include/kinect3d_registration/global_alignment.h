@@ -21,11 +21,12 @@
 //      Algorithm 3.1, registered with SiftIcp (the loop pair first by SIFT + RANSAC over all matches, or
 //      FPFH, then ICP; checked by its geometry: mutual overlap, ICP fitness and RMSE, the SIFT consensus
 //      or the Eq. D1 constraint, never by the size of its correction), each with the ICP's Gauss-Newton
-//      matrix as information; solved (Eq. G2) from the SLERP distribution (eqs. 3.3-3.4) of the loop
-//      edge's correction; then each view against its k nearest registered views in turn angle with enough
-//      overlap, each kept only when it agrees with the first solve's poses (max_edge_disagreement_deg),
-//      and solved again, in turntable mode with every pose tied to one axis (Eq. G3) and, with
-//      a known step, each angle to it (Eq. G4);
+//      matrix as information (a chain or neighbour edge whose SIFT pairs disagree with a surface that
+//      fixes the pose by itself leaves that motion free, max_feature_surface_chi2); solved (Eq. G2) from the SLERP
+//      distribution (eqs. 3.3-3.4) of the loop edge's correction; then each view against its k nearest registered views
+//      in turn angle with enough overlap, each kept only when it agrees with the first solve's poses
+//      (max_edge_disagreement_deg), and solved again, in turntable mode with every pose tied to one axis (Eq. G3) and,
+//      with a known step, each angle to it (Eq. G4);
 //   3. a second chance: every view that failed pairwise registration is registered against its
 //      registered neighbours at the pose the graph predicts for it, and joins the graph when it now
 //      registers; when its angle stays undetermined it is reported so (ViewPoseStatus::kUndetermined)
@@ -109,19 +110,22 @@ struct PoseGraphAlignmentParameters {
   /// overlap, a repeated texture) and is refused: the robust loss bounds a wrong edge's cost, but a dozen
   /// of them still pull the turn.
   double max_edge_disagreement_deg = 2.0;
-  /// An edge's SIFT pairs must agree with its surface where the surface fixes the pose by itself. The edge
-  /// is registered again from its result without them; when that surface-only ICP is constrained (Eq. D1 at
-  /// least min_constraint_ratio) and moves the pose by a chi^2 x^T Lambda x above this (x the move, Lambda
-  /// the surface-only information, as an edge's), the pairs and the surface are two measurements that do
-  /// not agree, and the edge is the surface's (its SIFT pairs dropped). Why: on an untextured object the
-  /// pairs are shading, fixed to the light, not to the surface, and a dozen of them that agree pull a
-  /// step short and make it look certain (constraint 0.12-0.22 against the surface's 0.01-0.08), past
-  /// every gate: untextured obj_000005, Kinect v2, 45 views, the chain edges with 12-16 SIFT pairs turned
-  /// 1.2-3.3 deg short at chi^2 37-113, the surface alone 0.1-0.9 deg from the truth, and the wrong
-  /// chain then refused the right neighbour and loop edges as disagreeing with it (29 views 2-15 deg
-  /// off, none flagged). Textured objects' SIFT pairs are on marks that move with the surface: chi^2 <=
-  /// 13.5 where the surface is constrained (README "Benchmark: global alignment"). 22.5 is chi^2 of 6
-  /// degrees of freedom at p = 0.001; 0 = off.
+  /// An edge's SIFT pairs must agree with its surface where the surface fixes the pose by itself (chain and
+  /// neighbour edges). The edge is registered again from its result without them; when that surface-only
+  /// ICP is constrained (Eq. D1 at least min_constraint_ratio) and moves the pose by a chi^2 x^T Lambda x
+  /// above this (x the move, Lambda the surface-only information, as an edge's), the pairs and the surface
+  /// are two measurements that do not agree: the edge is the surface's, with the motion x left free (as a
+  /// degenerate edge's) for the other edges to fix; a neighbour edge spanning it may disagree with the first
+  /// solve by that turn more (max_edge_disagreement_deg), and without a loop edge the first solve starts
+  /// from the chain edges instead of the pairwise poses. Why: on an untextured object the pairs are
+  /// shading, fixed to the light, not to the surface, and a dozen that agree pull a step short and make it
+  /// look certain, past every gate: untextured obj_000005, Kinect v2, 45 views, the chain edges with 12-16
+  /// SIFT pairs turned 1.2-3.3 deg short at chi^2 37-113 (the surface alone 0.0-0.9 deg from the truth),
+  /// and the wrong chain refused the right neighbour edges and the closing edge as disagreeing with it: 29
+  /// views 2-15 deg off, none flagged. On 24 textured scans (README "Benchmark: global alignment") 1 of 739
+  /// constrained edges went above 22.5 (mug, Kinect v2, 15 views, chi^2 59, where the SIFT pairs were
+  /// right and the surface 1.5 deg off: hence the motion is left free rather than given to the surface).
+  /// 22.5 is chi^2 of 6 degrees of freedom at p = 0.001; 0 = off.
   double max_feature_surface_chi2 = 22.5;
   /// Edge ICP: source points per iteration (evenly subsampled), and iterations (the edges start from
   /// registered poses, a few steps from their optimum).
