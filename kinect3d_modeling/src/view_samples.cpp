@@ -9,16 +9,6 @@
 
 namespace kinect3d {
 
-int superResolutionFactor(const RGBDFrame& frame) {
-  int factor = 1;
-  for (const std::string& s : frame.steps) {
-    if (s.rfind("superres_x", 0) != 0) continue;
-    const int k = std::atoi(s.c_str() + 10);
-    if (k > 1) factor *= k;
-  }
-  return factor;
-}
-
 void ViewSampler::compute(const RGBDFrame& frame, ViewSamples& samples) const {
   frame.validate("view samples");
   const ViewSamplingParameters& p = parameters_;

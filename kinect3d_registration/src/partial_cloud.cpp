@@ -1,6 +1,8 @@
 #include "kinect3d_registration/partial_cloud.h"
 
 #include <cmath>
+#include <cstdlib>
+#include <string>
 
 #include <opencv2/imgproc.hpp>
 
@@ -73,6 +75,16 @@ void estimateNormals(ViewCloud& cloud, float radius, int min_neighbours, const E
   cloud.swap(kept);
 }
 
+int superResolutionFactor(const RGBDFrame& frame) {
+  int factor = 1;
+  for (const std::string& s : frame.steps) {
+    if (s.rfind("superres_x", 0) != 0) continue;
+    const int k = std::atoi(s.c_str() + 10);
+    if (k > 1) factor *= k;
+  }
+  return factor;
+}
+
 void PartialCloudBuilder::compute(const RGBDFrame& frame, ViewCloud& cloud) const {
   frame.validate("partial cloud");
   cloud.clear();
@@ -107,7 +119,8 @@ void PartialCloudBuilder::compute(const RGBDFrame& frame, ViewCloud& cloud) cons
   pcl::IntegralImageNormalEstimation<pcl::PointXYZRGB, pcl::Normal> estimator;
   estimator.setNormalEstimationMethod(estimator.AVERAGE_3D_GRADIENT);
   estimator.setDepthDependentSmoothing(false);
-  estimator.setMaxDepthChangeFactor(0.01f);
+  estimator.setMaxDepthChangeFactor(parameters_.max_depth_change_factor /
+                                    static_cast<float>(superResolutionFactor(frame)));
   estimator.setNormalSmoothingSize(
       std::max(3.0f, static_cast<float>(2.0 * parameters_.normal_radius * frame.intrinsics.fx / z_mean)));
   estimator.setViewPoint(0.0f, 0.0f, 0.0f);

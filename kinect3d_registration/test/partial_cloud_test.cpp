@@ -1,5 +1,9 @@
 #include "kinect3d_registration/partial_cloud.h"
 
+#include <algorithm>
+#include <cmath>
+#include <string>
+
 #include <gtest/gtest.h>
 
 #include "synthetic_turntable.h"
@@ -82,4 +86,46 @@ TEST(PartialCloud, VoxelDownsampleRenormalisesNormals) {
   voxelDownsample(cloud, 0.01f, out);
   ASSERT_EQ(out.size(), 1u);
   EXPECT_NEAR(out[0].getNormalVector3fMap().norm(), 1.0f, 1e-5f);
+}
+
+namespace {
+
+/// A face square on at 0.7 m (sensor columns 240-319), a steep ramp away from the camera (columns 320-329,
+/// 5 cm deeper per sensor pixel) and a face at 1.2 m (330-399), rows 180-299, sampled k times finer per axis
+/// (k = 2: the grid of a x2 super-resolved frame, its step recorded when `super_resolved`).
+RGBDFrame faceAndRamp(int k, bool super_resolved) {
+  RGBDFrame frame;
+  frame.intrinsics = CameraIntrinsics::kinect1().scaled(k);
+  frame.depth = cv::Mat(frame.intrinsics.height, frame.intrinsics.width, CV_32F, cv::Scalar(NAN));
+  for (int v = 180 * k; v < 300 * k; ++v) {
+    for (int u = 240 * k; u < 400 * k; ++u) {
+      const double sensor_u = (u + 0.5) / k - 0.5;  // the pixel-centre convention of CameraIntrinsics::scaled
+      frame.depth.at<float>(v, u) = static_cast<float>(0.7 + 0.05 * std::clamp(sensor_u - 319.0, 0.0, 10.0));
+    }
+  }
+  if (super_resolved) frame.steps = {"superres_x" + std::to_string(k) + "_bicubic"};
+  return frame;
+}
+
+size_t rampPoints(const RGBDFrame& frame) {
+  PartialCloudParameters p;
+  p.voxel_size = 0.0f;
+  ViewCloud cloud;
+  PartialCloudBuilder(p).compute(frame, cloud);
+  size_t n = 0;
+  for (const auto& pt : cloud) n += pt.z > 0.71f && pt.z < 1.19f ? 1 : 0;  // on the ramp
+  return n;
+}
+
+}  // namespace
+
+TEST(PartialCloud, ASuperResolvedFrameKeepsTheDepthBordersOfTheSensorPixels) {
+  EXPECT_EQ(superResolutionFactor(faceAndRamp(2, true)), 2);
+  EXPECT_EQ(superResolutionFactor(faceAndRamp(2, false)), 1);
+  // The sensor's own pixels: 5 cm per pixel is a depth border (2 (z + 1) 0.01 = 3.4-4.4 cm), the ramp dropped.
+  EXPECT_EQ(rampPoints(faceAndRamp(1, false)), 0u);
+  // A sensor with twice the resolution sees 2.5 cm per pixel, below its border: the ramp kept.
+  EXPECT_GT(rampPoints(faceAndRamp(2, false)), 1000u);
+  // The same grid super-resolved from the first holds no more than the sensor saw: dropped as there.
+  EXPECT_EQ(rampPoints(faceAndRamp(2, true)), 0u);
 }

@@ -43,9 +43,6 @@ struct ViewSamples {
   size_t removed_edges = 0;  ///< Pixels removed as depth-edge / flying / silhouette pixels.
 };
 
-/// The super-resolution factor recorded in frame.steps ("superres_x<k>_<method>"), 1 when none.
-int superResolutionFactor(const RGBDFrame& frame);
-
 class ViewSampler {
  public:
   ViewSampler() = default;

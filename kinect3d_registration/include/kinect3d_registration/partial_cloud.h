@@ -25,7 +25,20 @@ struct PartialCloudParameters {
   /// Half-size of the surface patch whose covariance gives the normal, metres (PCL
   /// IntegralImageNormalEstimation on the pixel grid, window sized at the object's mean depth).
   float normal_radius = 0.008f;
+  /// PCL's max_depth_change_factor of the normals (IntegralImageNormalEstimation): neighbouring pixels whose
+  /// depths differ by more than 2 (z + 1) times this (metres) are a depth border, and the normal window
+  /// stops there (a point on it gets no normal and is dropped). Per sensor pixel: on a frame super-resolved
+  /// by k (superResolutionFactor) neighbours are k times closer on the surface and differ k times less, so
+  /// the factor is divided by k. Unscaled, the x2 views kept the steep, grazing strips beside depth jumps and
+  /// silhouettes that the sensor's own pixels drop, and the turntable axis refinement, which fits the surface
+  /// seen 40-140 degrees apart, followed them (simulated dragon, Kinect v1, 15 / 45 views, reconstruct
+  /// --superres-factor 2: model RMSE 0.551 / 0.469 mm against 0.383 / 0.377 without super-resolution).
+  float max_depth_change_factor = 0.01f;
 };
+
+/// The super-resolution factor recorded in frame.steps ("superres_x<k>_<method>", appended by the denoise
+/// stage's DepthSuperResolution), 1 when none: how many frame pixels span one sensor pixel.
+int superResolutionFactor(const RGBDFrame& frame);
 
 /// Builds the cloud of one view: frameToCloud (kinect3d_capture, organised) -> integral-image normals
 /// facing the camera -> VoxelGrid averaging position, colour and normal.
