@@ -975,6 +975,40 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
   phase("second chance");
   if (result.recovered_views > 0) solve(true);
   phase("robust solve");
+  // A registered view that no edge the graph kept joins, through other views, to the fixed view has a pose
+  // that nothing but its pairwise step relates to the scan: its group's place is a guess, and reporting it as
+  // registered would be a silent wrong pose (simulated LINEMOD obj_000009 at 1.0 m, Kinect v2, 15 views:
+  // views 3-11 failed, and views 12-14, registered pairwise against a model of views 0-2, joined each other
+  // but no edge to views 0-2; reported registered, 25-28 deg off).
+  int disconnected = 0;
+  if (summary.solved) {
+    std::vector<std::vector<int>> adjacent(n);
+    for (size_t k = 0; k < edges.size(); ++k) {
+      if (k < summary.edge_outlier.size() && summary.edge_outlier[k]) continue;
+      adjacent[edges[k].source].push_back(edges[k].target);
+      adjacent[edges[k].target].push_back(edges[k].source);
+    }
+    std::vector<char> reached(n, 0);
+    std::vector<int> queue{fixed};
+    reached[fixed] = 1;
+    while (!queue.empty()) {
+      const int v = queue.back();
+      queue.pop_back();
+      for (int w : adjacent[v])
+        if (!reached[w]) {
+          reached[w] = 1;
+          queue.push_back(w);
+        }
+    }
+    for (int i = 0; i < n; ++i) {
+      if (!active[i] || reached[i]) continue;
+      active[i] = 0;
+      result.view_status[i] = ViewPoseStatus::kFailed;
+      result.view_message[i] = "registered pairwise, but no pair the graph registered joins it to view " +
+                               std::to_string(views[fixed].view_id) + ": its place in the scan is a guess";
+      ++disconnected;
+    }
+  }
   // 4. The joint multi-view refinement from the raw overlaps of the pairs the solved graph kept.
   if (G.refine_views && summary.solved) {
     std::vector<MultiViewPair> refine_pairs;
@@ -1076,6 +1110,7 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
          << " down-weighted by the robust loss), " << result.recovered_views << " of " << failed.size()
          << " failed views recovered";
   if (undetermined) status << ", " << undetermined << " with the angle undetermined";
+  if (disconnected) status << ", " << disconnected << " not joined to the fixed view by the graph";
   if (from_step) status << ", " << from_step << " placed by the known step";
   if (result.feature_conflict_edges > 0)
     status << "; " << result.feature_conflict_edges << " edges whose SIFT pairs disagree with their surface, the "

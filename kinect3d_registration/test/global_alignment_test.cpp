@@ -244,6 +244,27 @@ TEST(GlobalAlignment, FreeMotionPredictsAFailedViewOnlyNearItsRegisteredViews) {
   for (int i = 0; i < 10; ++i) EXPECT_EQ(result.view_status[i], ViewPoseStatus::kRegistered) << i;
 }
 
+TEST(GlobalAlignment, RegisteredViewsNoEdgeJoinsToTheFixedViewAreFlagged) {
+  // Views 3-7 and 10-14 have no data; views 8-9 registered pairwise, 25 deg off, and join each other but
+  // nothing joins them to views 0-2 (144 deg on): their poses must not be reported as registered.
+  Scan scan = driftingScan("box", 0.0);
+  const Eigen::Matrix4d wrong = turntablePose(TurntableAxis{}, 25.0 * M_PI / 180.0);
+  for (int i = 0; i < 15; ++i) {
+    if ((i >= 3 && i <= 7) || i >= 10) scan.views[i].cloud.reset(new ViewCloud);
+    if (i == 8 || i == 9) scan.views[i].pose = wrong * scan.views[i].pose;
+  }
+  GlobalAlignmentParameters p;
+  p.motion = MotionModel::kFree;
+  GlobalAlignmentResult result;
+  GlobalAlignment(p).compute(scan.views, result);
+  ASSERT_TRUE(result.aligned) << result.status;
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(result.view_status[i], ViewPoseStatus::kRegistered) << i;
+  for (int i = 8; i < 10; ++i) {
+    EXPECT_EQ(result.view_status[i], ViewPoseStatus::kFailed) << i << ": " << result.view_message[i];
+    EXPECT_NE(result.view_message[i].find("joins it to view"), std::string::npos) << result.view_message[i];
+  }
+}
+
 TEST(GlobalAlignment, PlainCylinderIsUndeterminedAndPlacedByAKnownStep) {
   // Nothing registers but view 0: every other view's angle is undetermined, and no pose is reported as
   // registered; with the known step (24 degrees) the poses come from it, about the object's own axis.
