@@ -524,6 +524,13 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
     out.edge.centre = r.hessian_centre;
     const double sigma = std::max(G.min_sigma, r.rmse);
     out.edge.information = r.hessian * (G.effective_samples / (sigma * sigma));
+    // Lambda' = Lambda - (Lambda m)(Lambda m)^T / (m^T Lambda m): motion m becomes free, the rest keeps its
+    // information.
+    auto leaveFree = [&out](const Eigen::Matrix<double, 6, 1>& m) {
+      const Eigen::Matrix<double, 6, 1> lm = out.edge.information * m;
+      const double mlm = m.dot(lm);
+      if (mlm > 0) out.edge.information -= lm * lm.transpose() / mlm;
+    };
     out.pair.source = i;
     out.pair.target = j;
     out.pair.feature_source = fs;
@@ -532,19 +539,12 @@ void GlobalAlignment::computePoseGraph(const std::vector<AlignmentView>& views, 
     if (out.degenerate) {
       out.pair.free_motion = r.weakest_motion;
       out.pair.free_centre = r.hessian_centre;
-      // Lambda' = Lambda - (Lambda m)(Lambda m)^T / (m^T Lambda m): m (Eq. D1's motion) becomes free, the
-      // rest keeps its information.
-      const Eigen::Matrix<double, 6, 1> m = r.weakest_motion;
-      const Eigen::Matrix<double, 6, 1> lm = out.edge.information * m;
-      const double mlm = m.dot(lm);
-      if (mlm > 0) out.edge.information -= lm * lm.transpose() / mlm;
+      leaveFree(r.weakest_motion);  // Eq. D1's motion
     }
     if (out.feature_conflict) {
       // Which of the two measurements is right along the motion they disagree on is for the other edges to
       // say: that motion is left free, as a degenerate edge's (the surface keeps the rest).
-      const Eigen::Matrix<double, 6, 1> lm = out.edge.information * out.conflict_motion;
-      const double mlm = out.conflict_motion.dot(lm);
-      if (mlm > 0) out.edge.information -= lm * lm.transpose() / mlm;
+      leaveFree(out.conflict_motion);
     }
     return out;
   };
